@@ -1,0 +1,67 @@
+# Every test of the project, run by ctest (`make test`).
+#   core_*       unit tests of the control core, host, both backends, under ASan/UBSan
+#   backends_*   property test of each backend against the double reference (100,000 cases)
+#   sea_plant_*  the core closed around an SEA plant: static stiffness and stability
+#   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
+#   cppcheck     static analysis of the firmware, no findings allowed
+#   pytest_*     Python test suites (firmware image tools, vcan runner, ...)
+
+add_library(wb_check STATIC support/check.c)
+target_include_directories(wb_check PUBLIC support)
+target_link_libraries(wb_check PUBLIC m)
+
+foreach(backend fixed float)
+  add_executable(test_core_${backend} unit/test_core.c)
+  target_link_libraries(test_core_${backend} ajc_core_${backend} wb_check)
+  add_test(NAME core_${backend} COMMAND test_core_${backend})
+
+  add_executable(test_backends_${backend} unit/test_backends.c ref/ajc_ref.c)
+  target_include_directories(test_backends_${backend} PRIVATE ref)
+  target_link_libraries(test_backends_${backend} ajc_core_${backend} wb_check)
+  add_test(NAME backends_${backend} COMMAND test_backends_${backend})
+
+  add_executable(test_sea_plant_${backend} unit/test_sea_plant.c)
+  target_link_libraries(test_sea_plant_${backend} ajc_core_${backend} wb_check)
+  add_test(NAME sea_plant_${backend} COMMAND test_sea_plant_${backend})
+endforeach()
+
+# On-target tests: the ELFs are built by `make firmware` (firmware/ports/qemu/qemu.mk).
+find_program(QEMU_ARM qemu-system-arm REQUIRED)
+foreach(combo m3-fixed m4f-float m4f-fixed)
+  if(combo MATCHES "^m3")
+    set(machine mps2-an385)
+  else()
+    set(machine mps2-an386)
+  endif()
+  foreach(prog test_core test_backends test_sea_plant)
+    string(REPLACE "test_" "" short ${prog})
+    add_test(NAME qemu_${short}_${combo}
+             COMMAND ${QEMU_ARM} -M ${machine} -nographic
+                     -semihosting-config enable=on,target=native
+                     -kernel ${WB_FW_BUILD}/qemu/${combo}/${prog}.elf)
+    set_tests_properties(qemu_${short}_${combo} PROPERTIES TIMEOUT 300)
+  endforeach()
+endforeach()
+
+# Static analysis of the firmware sources (core and board code), both backends.
+find_program(CPPCHECK cppcheck REQUIRED)
+add_test(NAME cppcheck
+         COMMAND ${CMAKE_COMMAND} -E env WB_ROOT=${WB_ROOT} CPPCHECK=${CPPCHECK}
+                 bash ${WB_ROOT}/tests/static/run_cppcheck.sh)
+
+# Python suites, with the project venv.
+foreach(suite fwtools vcan)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
+    add_test(NAME pytest_${suite}
+             COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
+    set_tests_properties(pytest_${suite} PROPERTIES
+      ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT}" TIMEOUT 900)
+  endif()
+endforeach()
+
+# Benchmark workload (run by `make bench` through tools/bench_core.py, not by ctest).
+foreach(backend fixed float)
+  add_executable(bench_step_host_${backend} bench/bench_step_host.c bench/step_scenario.c)
+  target_include_directories(bench_step_host_${backend} PRIVATE bench)
+  target_link_libraries(bench_step_host_${backend} ajc_core_${backend})
+endforeach()

@@ -1,0 +1,354 @@
+/*
+ * test_core.c - unit tests of the arm-joint control core (firmware/core), for one backend.
+ * Built for the host (fixed and float, under ASan/UBSan) and for the Cortex-M3/M4F under QEMU.
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "ajc_joint.h"
+#include "ajc_stiffness.h"
+#include "ajc_test_util.h"
+#include "check.h"
+
+/* Tolerance for a single arithmetic result: a few LSB of the backend, at least 1e-5 relative. */
+static double tol_of(double x) { return 4.0 * AJC_LSB + 2e-6 * fabs(x); }
+
+static void test_eq17_series_stiffness(void)
+{
+    /* 120 in series with 120 is 60 (the paper's experiment); 40 gives 30; 0 is limp. */
+    CHECK_NEAR(r2d(ajc_series_stiffness(AJC_R(120), AJC_R(120))), 60.0, tol_of(60));
+    CHECK_NEAR(r2d(ajc_series_stiffness(AJC_R(120), AJC_R(40))), 30.0, tol_of(30));
+    CHECK_NEAR(r2d(ajc_series_stiffness(AJC_R(120), AJC_R(1000))), 120.0 * 1000 / 1120,
+               tol_of(107));
+    CHECK_NEAR(r2d(ajc_series_stiffness(AJC_R(120), 0)), 0.0, 0.0);
+    CHECK_NEAR(r2d(ajc_series_stiffness(AJC_R(120), AJC_R(-5))), 0.0, 0.0);
+}
+
+static void test_eq24_alpha_scaling(void)
+{
+    const ajc_real kf = AJC_R(120), kmax = AJC_R(120), amin = AJC_R(0.1);
+    /* Eq. 24 with k_qi0 = k_qf: k_qi = (a/2)/(1-a/2) k_qf, series stiffness a k_qf / 2. */
+    const double alphas[] = {1.0, 0.5, 0.2, 0.1};
+    for (unsigned i = 0; i < sizeof alphas / sizeof alphas[0]; i++) {
+        double a = alphas[i];
+        double want = (a / 2) / (1 - a / 2) * 120.0;
+        ajc_real ki = ajc_alpha_active_stiffness(kf, kf, d2r(a), amin, kmax);
+        CHECK_NEAR(r2d(ki), want, 1e-4 * want + 8 * AJC_LSB);
+        CHECK_NEAR(r2d(ajc_series_stiffness(kf, ki)), a * 60.0, 1e-4 * a * 60 + 8 * AJC_LSB);
+    }
+    /* General form: k_qi0 = 80 -> k0 = 48; alpha = 0.5 -> series 24 -> k_qi = 24*120/96 = 30. */
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, AJC_R(80), AJC_R(0.5), amin, kmax)), 30.0,
+               1e-4 * 30);
+    /* alpha = 1 returns the optimized stiffness itself. */
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, AJC_R(75.96), AJC_ONE, amin, kmax)), 75.96,
+               1e-4 * 76);
+}
+
+static void test_eq24_clamps(void)
+{
+    const ajc_real kf = AJC_R(120), kmax = AJC_R(120), amin = AJC_R(0.2);
+    /* alpha above 1 acts as 1, below alpha_min as alpha_min, negative as alpha_min. */
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, kf, AJC_R(1.7), amin, kmax)), 120.0, tol_of(120));
+    double at_min = (0.1 / 0.9) * 120.0;
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, kf, AJC_R(0.01), amin, kmax)), at_min,
+               1e-4 * at_min);
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, kf, AJC_R(-3), amin, kmax)), at_min,
+               1e-4 * at_min);
+    /* An optimized k_qi0 above K_qimax is clamped to it before scaling. */
+    CHECK_NEAR(r2d(ajc_alpha_active_stiffness(kf, AJC_R(500), AJC_ONE, amin, kmax)), 120.0,
+               tol_of(120));
+    /* The singular point of the inverse of eq. 17 (k_series = k_qf) and beyond return K_qimax. */
+    CHECK_NEAR(r2d(ajc_active_for_series(kf, kf, AJC_R(900))), 900.0, tol_of(900));
+    CHECK_NEAR(r2d(ajc_active_for_series(kf, AJC_R(300), AJC_R(900))), 900.0, tol_of(900));
+    CHECK_NEAR(r2d(ajc_active_for_series(kf, 0, AJC_R(900))), 0.0, 0.0);
+    /* Never above K_qimax, never negative, for a sweep of alphas. */
+    for (int i = -20; i <= 40; i++) {
+        ajc_real ki = ajc_alpha_active_stiffness(kf, kf, d2r(i * 0.05), amin, kmax);
+        CHECK(ki >= 0 && ki <= kmax);
+    }
+}
+
+static void test_init_rejects_bad_params(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_default_params(&p);
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_OK);
+    CHECK_EQ_INT(ajc_joint_init(NULL, &p), AJC_ERR_NULL);
+    p.link_counts_per_rev = 100;
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_ENCODER);
+    ajc_joint_default_params(&p);
+    p.k_qf = 0;
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_STIFFNESS);
+    ajc_joint_default_params(&p);
+    p.alpha_min = AJC_R(1.5);
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_STIFFNESS);
+    ajc_joint_default_params(&p);
+    p.q_min = p.q_max;
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_LIMITS);
+    ajc_joint_default_params(&p);
+    p.tau_max = AJC_R(-1);
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_LIMITS);
+    ajc_joint_default_params(&p);
+    p.vel_cutoff_hz = 0;
+    CHECK_EQ_INT(ajc_joint_init(&s, &p), AJC_ERR_FILTER);
+}
+
+/* A joint with the defaults, stiffness already ramped to the setpoint's target. */
+static void ready_joint(ajc_joint_state *s, ajc_joint_params *p, ajc_joint_setpoint *sp)
+{
+    ajc_joint_default_params(p);
+    (void)ajc_joint_init(s, p);
+    ajc_joint_default_setpoint(sp);
+    sp->k_qi = AJC_R(120);
+    sp->tau_cap = AJC_R(50);
+    for (int i = 0; i < 200; i++) {
+        (void)ajc_joint_step(s, p, sp, 0, 0, 1000000u, NULL);
+    }
+}
+
+static void test_encoder_conversion(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ajc_joint_default_params(&p);
+    p.link_offset = 1000;
+    p.motor_offset = -2000;
+    (void)ajc_joint_init(&s, &p);
+    ajc_joint_default_setpoint(&sp);
+    /* a quarter link revolution past the offset; motor 0.1 output rev past its offset */
+    (void)ajc_joint_step(&s, &p, &sp, -2000 + 163840, 1000 + (1 << 16), 1000000u, &o);
+    CHECK_NEAR(r2d(o.q), 1.5707963267948966, tol_of(1.57));
+    CHECK_NEAR(r2d(o.th_m), 0.6283185307179586, tol_of(0.63));
+    CHECK_NEAR(r2d(o.tau_s), 120.0 * (0.6283185307179586 - 1.5707963267948966), 2e-3);
+}
+
+static void test_stiffness_rate_limit(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ajc_joint_default_params(&p);
+    (void)ajc_joint_init(&s, &p);
+    ajc_joint_default_setpoint(&sp);
+    sp.k_qi = AJC_R(120);
+    sp.tau_cap = AJC_R(50);
+    /* 1200 Nm/rad/s at 1 kHz: 1.2 Nm/rad of series stiffness per step, 50 steps to 60. */
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.k_q), 1.2, 1e-3);
+    CHECK(o.limits & AJC_LIM_STIFF_RATE);
+    for (int i = 1; i < 49; i++) {
+        (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    }
+    CHECK_NEAR(r2d(o.k_q), 1.2 * 49, 0.05);
+    CHECK(o.limits & AJC_LIM_STIFF_RATE);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.k_q), 60.0, tol_of(60));
+    CHECK_NEAR(r2d(ajc_joint_active_stiffness(&s, &p)), 120.0, tol_of(120));
+    CHECK(!(o.limits & AJC_LIM_STIFF_RATE));
+    /* An alpha step down is also ramped, not applied at once; once there, eq. 24 holds:
+     * alpha = 0.5 -> k_q = 30, k_qi = (0.25 / 0.75) 120 = 40. */
+    sp.alpha = AJC_R(0.5);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.k_q), 60.0 - 1.2, 1e-3);
+    for (int i = 0; i < 30; i++) {
+        (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    }
+    CHECK_NEAR(r2d(o.k_q), 30.0, tol_of(30));
+    CHECK_NEAR(r2d(ajc_joint_active_stiffness(&s, &p)), 40.0, 1e-4 * 40 + 8 * AJC_LSB);
+}
+
+static void test_impedance_and_torque_loop(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    /* q_d = 0.1, q = th_m = 0 at rest: tau_d = 60 * 0.1 = 6, tau_m = 6 + 5 (6 - 0) = 36. */
+    sp.q_d = AJC_R(0.1);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_d), 6.0, 1e-3);
+    CHECK_NEAR(r2d(o.tau_m), 36.0, 6e-3);
+    /* With the spring already carrying 6 Nm the loop only holds it: tau_m = tau_d = 6.
+     * th_m = 0.05 rad = 0.05/(2 pi) * 1638400 counts. */
+    int32_t m = (int32_t)(0.05 / 6.283185307179586 * 1638400.0 + 0.5);
+    double th = m * 6.283185307179586 / 1638400.0;
+    (void)ajc_joint_step(&s, &p, &sp, m, 0, 1000000u, &o);
+    (void)ajc_joint_step(&s, &p, &sp, m, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_s), 120 * th, 2e-3);
+    CHECK_NEAR(r2d(o.tau_m), 6.0 + 5.0 * (6.0 - 120 * th), 0.05);
+}
+
+static void test_damping_proportional_to_stiffness(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    sp.c = AJC_R(0.05);
+    /* link moving at a constant 1 count per step at 1 kHz: v = 2 pi / 2^18 * 1000 rad/s */
+    int32_t link = 0;
+    for (int i = 0; i < 400; i++) {
+        link += 10;
+        (void)ajc_joint_step(&s, &p, &sp, 0, link, 1000000u, &o);
+    }
+    double v = 10 * 6.283185307179586 / 262144.0 * 1000.0;
+    CHECK_NEAR(r2d(o.q_dot), v, 1e-3 * v + 4 * AJC_LSB);
+    CHECK_NEAR(r2d(o.d), 0.05 * 60.0, 1e-3);
+    double q = link * 6.283185307179586 / 262144.0;
+    CHECK_NEAR(r2d(o.tau_d), 60.0 * (0 - q) - 3.0 * v, 0.01);
+}
+
+static void test_position_limits_block_outward_torque(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    /* Setpoint far beyond the upper limit is clamped to it. */
+    sp.q_d = AJC_R(3.0);
+    int32_t link = (int32_t)(1.70 / 6.283185307179586 * 262144.0); /* q = 1.70 > q_max = 1.66 */
+    /* spring pulls the link back hard (th_m well below q): the torque loop would push outward */
+    int32_t motor = (int32_t)(1.50 / 6.283185307179586 * 1638400.0);
+    (void)ajc_joint_step(&s, &p, &sp, motor, link, 1000000u, &o);
+    (void)ajc_joint_step(&s, &p, &sp, motor, link, 1000000u, &o);
+    CHECK(o.limits & AJC_LIM_Q_D);
+    CHECK(o.limits & AJC_LIM_POS_UPPER);
+    CHECK(r2d(o.tau_d) <= 0.0);
+    CHECK(r2d(o.tau_m) <= 0.0);
+    /* Same below the lower limit, mirrored. */
+    sp.q_d = AJC_R(-5.0);
+    link = (int32_t)(-3.45 / 6.283185307179586 * 262144.0);
+    motor = (int32_t)(-3.25 / 6.283185307179586 * 1638400.0);
+    for (int i = 0; i < 3; i++) {
+        (void)ajc_joint_step(&s, &p, &sp, motor, link, 1000000u, &o);
+    }
+    CHECK(o.limits & AJC_LIM_POS_LOWER);
+    CHECK(r2d(o.tau_d) >= 0.0);
+    CHECK(r2d(o.tau_m) >= 0.0);
+    /* Inward torque is still allowed beyond a limit: link at 1.70, q_d = 0, spring relaxed. */
+    sp.q_d = 0;
+    link = (int32_t)(1.70 / 6.283185307179586 * 262144.0);
+    motor = (int32_t)(1.70 / 6.283185307179586 * 1638400.0);
+    for (int i = 0; i < 3; i++) {
+        (void)ajc_joint_step(&s, &p, &sp, motor, link, 1000000u, &o);
+    }
+    CHECK(r2d(o.tau_m) < -10.0);
+}
+
+static void test_torque_limit(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    sp.q_d = AJC_R(1.5);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_m), 50.0, tol_of(50));
+    CHECK(o.limits & AJC_LIM_TORQUE);
+    /* The setpoint's cap applies when lower, never raises the board limit. */
+    sp.tau_cap = AJC_R(5);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_m), 5.0, tol_of(5));
+    sp.tau_cap = AJC_R(500);
+    sp.q_d = AJC_R(-1.5);
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_m), -50.0, tol_of(50));
+    /* tau_cap 0 (the default setpoint) commands no torque at all. */
+    sp.tau_cap = 0;
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK_NEAR(r2d(o.tau_m), 0.0, 0.0);
+}
+
+static void test_setpoint_bounds_reported(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    sp.c = AJC_R(5.0); /* above c_max = 0.1 */
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK(o.limits & AJC_LIM_SETPOINT);
+    CHECK_NEAR(r2d(o.d), 0.1 * 60.0, 1e-3);
+    sp.c = 0;
+    sp.k_qi = AJC_R(10000); /* above K_qimax: applied as K_qimax */
+    for (int i = 0; i < 10; i++) {
+        (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    }
+    CHECK(o.limits & AJC_LIM_SETPOINT);
+    CHECK_NEAR(r2d(o.k_q), 60.0, tol_of(60));
+    CHECK_NEAR(r2d(ajc_joint_active_stiffness(&s, &p)), 120.0, tol_of(120));
+}
+
+static void test_period_change_recomputes_gains(void)
+{
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ajc_joint_default_params(&p);
+    (void)ajc_joint_init(&s, &p);
+    ajc_joint_default_setpoint(&sp);
+    /* same count rate seen at 5 kHz and then at 1 kHz gives the same velocity in rad/s */
+    int32_t link = 0;
+    for (int i = 0; i < 2000; i++) {
+        link += 2;
+        (void)ajc_joint_step(&s, &p, &sp, 0, link, 200000u, &o);
+    }
+    double v5 = 2 * 6.283185307179586 / 262144.0 * 5000.0;
+    CHECK_NEAR(r2d(o.q_dot), v5, 2e-3 * v5);
+    for (int i = 0; i < 400; i++) {
+        link += 10;
+        (void)ajc_joint_step(&s, &p, &sp, 0, link, 1000000u, &o);
+    }
+    CHECK_NEAR(r2d(o.q_dot), v5, 2e-3 * v5);
+}
+
+static void test_nan_setpoint_is_harmless(void)
+{
+#if defined(AJC_BACKEND_FLOAT)
+    ajc_joint_params p;
+    ajc_joint_state s;
+    ajc_joint_setpoint sp;
+    ajc_joint_out o;
+    ready_joint(&s, &p, &sp);
+    volatile float zero = 0.0f;
+    float nan = zero / zero;
+    sp.q_d = nan;
+    sp.c = nan;
+    sp.alpha = nan;
+    sp.tau_cap = nan;
+    (void)ajc_joint_step(&s, &p, &sp, 0, 0, 1000000u, &o);
+    CHECK(o.tau_m == o.tau_m);
+    CHECK_NEAR(r2d(o.tau_m), 0.0, 0.0); /* NaN cap -> no torque */
+    CHECK(o.k_q >= 0 && o.k_q <= ajc_series_stiffness(p.k_qf, p.k_qi_max));
+#endif
+}
+
+int main(void)
+{
+    printf("control core, backend %s\n", AJC_BACKEND_NAME);
+    RUN(test_eq17_series_stiffness);
+    RUN(test_eq24_alpha_scaling);
+    RUN(test_eq24_clamps);
+    RUN(test_init_rejects_bad_params);
+    RUN(test_encoder_conversion);
+    RUN(test_stiffness_rate_limit);
+    RUN(test_impedance_and_torque_loop);
+    RUN(test_damping_proportional_to_stiffness);
+    RUN(test_position_limits_block_outward_torque);
+    RUN(test_torque_limit);
+    RUN(test_setpoint_bounds_reported);
+    RUN(test_period_change_recomputes_gains);
+    RUN(test_nan_setpoint_is_harmless);
+    return check_summary("core");
+}

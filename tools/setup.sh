@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# One idempotent set-up step for every entry point (make, make test, make hil, .ci/run).
+# Installs the Debian packages and the project-local Python venv the project needs.
+# Quick when nothing is missing: it asks dpkg which packages are absent and compares a stamp of
+# the Python requirements before touching the network.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${here}/.venv"
+req="${here}/tools/requirements.txt"
+
+debs=(
+  # host build
+  build-essential cmake ninja-build pkg-config
+  # firmware: Cortex-M cross toolchain and the on-target test machine
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+  # vcan guest (kernels without CAN) and CAN tooling
+  qemu-system-x86 busybox-static cpio kmod can-utils iproute2
+  # host libraries
+  libeigen3-dev libode-dev libnlopt-cxx-dev libnlopt-dev liblcm-dev liblcm-bin libglib2.0-dev
+  liburdfdom-dev
+  # quality gates: static analysis, instruction counts, fuzzing
+  cppcheck valgrind clang libclang-rt-14-dev
+  # python venv
+  python3-venv python3-dev
+)
+
+missing=()
+for p in "${debs[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  sudo_cmd=""
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo_cmd apt-get update -q
+  $sudo_cmd apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "setup: Debian packages present"
+fi
+
+# Python: a venv local to the checkout, rebuilt only when requirements.txt changes.
+py="${PYTHON:-python3}"
+stamp="${venv}/.requirements.sha256"
+want="$(sha256sum "$req" | cut -d' ' -f1)"
+if [[ ! -x "${venv}/bin/python" ]]; then
+  echo "setup: creating ${venv}"
+  "$py" -m venv "$venv"
+fi
+if [[ ! -f "$stamp" ]] || [[ "$(cat "$stamp")" != "$want" ]]; then
+  echo "setup: installing Python packages from tools/requirements.txt"
+  "${venv}/bin/python" -m pip install -q --upgrade pip
+  "${venv}/bin/python" -m pip install -q -r "$req"
+  echo "$want" > "$stamp"
+else
+  echo "setup: Python venv up to date"
+fi
