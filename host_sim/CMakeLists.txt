@@ -26,3 +26,10 @@ endif()
 enable_testing()
 add_subdirectory(${WB_ROOT}/firmware/core ${CMAKE_BINARY_DIR}/firmware/core)
 add_subdirectory(${WB_ROOT}/tests ${CMAKE_BINARY_DIR}/tests)
+
+# Host-side components, each in its own folder with its own CMakeLists.txt.
+foreach(component planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
+    add_subdirectory(${component})
+  endif()
+endforeach()
