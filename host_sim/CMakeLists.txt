@@ -24,7 +24,7 @@ if(WB_SANITIZE)
 endif()
 
 enable_testing()
-add_subdirectory(${WB_ROOT}/firmware/core ${CMAKE_BINARY_DIR}/firmware/core)
+add_subdirectory(${WB_ROOT}/firmware ${CMAKE_BINARY_DIR}/firmware)
 add_subdirectory(${WB_ROOT}/tests ${CMAKE_BINARY_DIR}/tests)
 
 # Host-side components, each in its own folder with its own CMakeLists.txt.

@@ -2,6 +2,7 @@
 #   core_*       unit tests of the control core, host, both backends, under ASan/UBSan
 #   backends_*   property test of each backend against the double reference (100,000 cases)
 #   sea_plant_*  the core closed around an SEA plant: static stiffness and stability
+#   board_*      the board application: state machine, watchdog, every bad-frame class
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
 #   pytest_*     Python test suites (firmware image tools, vcan runner, ...)
@@ -19,6 +20,10 @@ foreach(backend fixed float)
   target_include_directories(test_backends_${backend} PRIVATE ref)
   target_link_libraries(test_backends_${backend} ajc_core_${backend} wb_check)
   add_test(NAME backends_${backend} COMMAND test_backends_${backend})
+
+  add_executable(test_board_${backend} unit/test_board.c)
+  target_link_libraries(test_board_${backend} wb_board_${backend} wb_check)
+  add_test(NAME board_${backend} COMMAND test_board_${backend})
 
   add_executable(test_sea_plant_${backend} unit/test_sea_plant.c)
   target_link_libraries(test_sea_plant_${backend} ajc_core_${backend} wb_check)

@@ -1,0 +1,23 @@
+# Host builds of the firmware libraries (the same sources are cross-compiled for the MCU by
+# firmware/Makefile): the control core per backend, the protocol codec generated from the DBC,
+# and the board application per backend.
+add_subdirectory(core)
+
+# Protocol tables generated from the one DBC (tools/gen_can_codec.py).
+set(WB_GEN_DIR ${CMAKE_BINARY_DIR}/gen)
+set(WB_DBC ${CMAKE_CURRENT_SOURCE_DIR}/protocol/wallbrace.dbc)
+add_custom_command(
+  OUTPUT ${WB_GEN_DIR}/wb_can_gen.h ${WB_GEN_DIR}/wb_can_gen.c ${WB_GEN_DIR}/wb_can_frames.md
+  COMMAND ${WB_PYTHON} ${WB_ROOT}/tools/gen_can_codec.py ${WB_DBC} -o ${WB_GEN_DIR}
+  DEPENDS ${WB_DBC} ${WB_ROOT}/tools/gen_can_codec.py
+  COMMENT "Generating CAN codec tables from wallbrace.dbc")
+add_library(wb_proto STATIC protocol/wb_codec.c ${WB_GEN_DIR}/wb_can_gen.c)
+target_include_directories(wb_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/protocol ${WB_GEN_DIR})
+set_target_properties(wb_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+foreach(backend fixed float)
+  add_library(wb_board_${backend} STATIC app/wb_board.c)
+  target_link_libraries(wb_board_${backend} PUBLIC ajc_core_${backend} wb_proto)
+  target_include_directories(wb_board_${backend} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+  target_compile_options(wb_board_${backend} PRIVATE -Wdouble-promotion -Wmissing-prototypes)
+endforeach()
