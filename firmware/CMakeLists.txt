@@ -21,3 +21,23 @@ foreach(backend fixed float)
   target_include_directories(wb_board_${backend} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
   target_compile_options(wb_board_${backend} PRIVATE -Wdouble-promotion -Wmissing-prototypes)
 endforeach()
+
+# Transports: the in-process bus (any host) and SocketCAN (Linux).
+add_library(wb_inproc STATIC ports/inproc/wb_inproc_bus.c)
+target_include_directories(wb_inproc PUBLIC ports/inproc hal)
+target_link_libraries(wb_inproc PUBLIC wb_proto)
+add_library(wb_socketcan STATIC ports/linux/wb_socketcan.c)
+target_include_directories(wb_socketcan PUBLIC ports/linux hal)
+target_link_libraries(wb_socketcan PUBLIC wb_proto)
+
+# The HIL board process, one binary per numeric backend.
+foreach(backend float fixed)
+  if(backend STREQUAL "float")
+    set(exe armjoint-board)
+  else()
+    set(exe armjoint-board-fixed)
+  endif()
+  add_executable(${exe} ports/linux/armjoint_board.c)
+  target_link_libraries(${exe} wb_board_${backend} wb_socketcan)
+  set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()

@@ -54,13 +54,19 @@ add_test(NAME cppcheck
          COMMAND ${CMAKE_COMMAND} -E env WB_ROOT=${WB_ROOT} CPPCHECK=${CPPCHECK}
                  bash ${WB_ROOT}/tests/static/run_cppcheck.sh)
 
+# The scripted master + plant stand-in of the vcan HIL test (tests/vcan/test_hil_vcan.py).
+add_executable(hil_master vcan/hil_master.c)
+target_link_libraries(hil_master wb_socketcan m)
+set_target_properties(hil_master PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 # Python suites, with the project venv.
 foreach(suite fwtools vcan)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
     add_test(NAME pytest_${suite}
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
     set_tests_properties(pytest_${suite} PROPERTIES
-      ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT}" TIMEOUT 900)
+      ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+      TIMEOUT 900)
   endif()
 endforeach()
 

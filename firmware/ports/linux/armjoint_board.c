@@ -1,0 +1,222 @@
+/*
+ * armjoint_board.c - the arm joint board as a Linux process on SocketCAN (the HIL board).
+ *
+ *   armjoint-board --node N [--bus vcan0] [--plant vcan1] [options]
+ *
+ * It runs exactly the firmware's application (firmware/app) and control core: robot-bus frames
+ * (planner <-> boards) on --bus, the emulated sensors and motor command on --plant. One sensor
+ * frame is one control tick; before each tick every robot-bus frame already received is handled,
+ * so a master that waits for its own frames to loop back before sending the next sensor frame
+ * gets a deterministic run.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "wb_board.h"
+#include "wb_can_gen.h"
+#include "wb_socketcan.h"
+
+static volatile sig_atomic_t stop_requested;
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static void usage(FILE *f, const char *argv0)
+{
+    fprintf(f,
+            "usage: %s --node N [options]\n"
+            "Arm joint board (firmware application and control core, backend %s) on SocketCAN.\n"
+            "  --node N            joint node 1..4 (1 right shoulder pitch, 2 right elbow,\n"
+            "                      3 left shoulder pitch, 4 left elbow)\n"
+            "  --bus IF            robot bus interface (default vcan0)\n"
+            "  --plant IF          HIL plant interface (default vcan1)\n"
+            "  --period-us US      control period = one plant tick (default 1000)\n"
+            "  --watchdog-ms MS    setpoint watchdog (default 100)\n"
+            "  --telemetry-div N   ticks between telemetry frames (default 5)\n"
+            "  --heartbeat-div N   ticks between heartbeats (default 100)\n"
+            "  --idle-exit S       exit 0 after S seconds without a plant frame (default: never)\n"
+            "  --stats FILE        write the frame counters as JSON on exit\n"
+            "  --quiet             no progress output\n"
+            "  --help              this text\n",
+            argv0, AJC_BACKEND_NAME);
+}
+
+static long parse_long(const char *opt, const char *s, long lo, long hi)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "armjoint-board: %s: '%s' is not an integer in [%ld, %ld]\n", opt, s, lo,
+                hi);
+        exit(2);
+    }
+    return v;
+}
+
+static void write_stats(const char *path, const wb_board *b, const wb_socketcan *bus,
+                        const wb_socketcan *plant)
+{
+    static const char *names[WB_REJECT_CLASSES] = {"ok",    "length",  "crc",     "repeated",
+                                                   "stale", "range",   "command", "node",
+                                                   "unknown", "state"};
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "armjoint-board: cannot write %s: %s\n", path, strerror(errno));
+        return;
+    }
+    fprintf(f, "{\"node\": %u, \"backend\": \"%s\", \"state\": %d, \"faults\": %u, "
+               "\"ticks\": %u, \"accepted\": %u, \"refused\": %u, \"rejected\": %u, "
+               "\"tx_dropped\": %u, \"bus_tx\": %llu, \"bus_rx\": %llu, \"plant_rx\": %llu, "
+               "\"rejected_by\": {",
+            b->cfg.node, AJC_BACKEND_NAME, (int)b->state, b->faults, b->tick, b->accepted,
+            b->refused, b->rejected, b->tx_dropped, (unsigned long long)bus->tx,
+            (unsigned long long)bus->rx, (unsigned long long)plant->rx);
+    for (int i = 1; i < WB_REJECT_CLASSES; i++) {
+        fprintf(f, "%s\"%s\": %u", i > 1 ? ", " : "", names[i], b->rejected_by[i]);
+    }
+    fprintf(f, "}}\n");
+    fclose(f);
+}
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    long node = 0, period_us = 1000, watchdog_ms = 100, tdiv = 5, hdiv = 100, idle_exit = 0;
+    const char *bus_if = "vcan0", *plant_if = "vcan1", *stats = NULL;
+    int quiet = 0;
+    static const struct option opts[] = {
+        {"node", required_argument, 0, 'n'},        {"bus", required_argument, 0, 'b'},
+        {"plant", required_argument, 0, 'p'},       {"period-us", required_argument, 0, 'P'},
+        {"watchdog-ms", required_argument, 0, 'w'}, {"telemetry-div", required_argument, 0, 't'},
+        {"heartbeat-div", required_argument, 0, 'H'}, {"idle-exit", required_argument, 0, 'i'},
+        {"stats", required_argument, 0, 's'},       {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
+    int c;
+    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (c) {
+        case 'n': node = parse_long("--node", optarg, 1, 4); break;
+        case 'b': bus_if = optarg; break;
+        case 'p': plant_if = optarg; break;
+        case 'P': period_us = parse_long("--period-us", optarg, 10, 1000000); break;
+        case 'w': watchdog_ms = parse_long("--watchdog-ms", optarg, 1, 60000); break;
+        case 't': tdiv = parse_long("--telemetry-div", optarg, 1, 65535); break;
+        case 'H': hdiv = parse_long("--heartbeat-div", optarg, 1, 65535); break;
+        case 'i': idle_exit = parse_long("--idle-exit", optarg, 0, 86400); break;
+        case 's': stats = optarg; break;
+        case 'q': quiet = 1; break;
+        case 'h': usage(stdout, argv[0]); return 0;
+        default: usage(stderr, argv[0]); return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "armjoint-board: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (node == 0) {
+        fprintf(stderr, "armjoint-board: --node is required (1..4)\n");
+        usage(stderr, argv[0]);
+        return 2;
+    }
+
+    wb_board_config cfg;
+    wb_board_default_config(&cfg, (uint8_t)node);
+    cfg.period_ns = (uint32_t)(period_us * 1000);
+    long wd_ticks = (watchdog_ms * 1000 + period_us - 1) / period_us;
+    cfg.watchdog_ticks = (uint32_t)(wd_ticks < 1 ? 1 : wd_ticks);
+    cfg.telemetry_div = (uint16_t)tdiv;
+    cfg.heartbeat_div = (uint16_t)hdiv;
+    static wb_board board;
+    wb_board_init(&board, &cfg);
+
+    uint32_t ids[4], masks[4] = {0x7FF, 0x7FF, 0x7FF, 0x7FF};
+    unsigned nids = wb_board_rx_ids(&cfg, ids, 4);
+    char err[160];
+    wb_socketcan bus, plant;
+    if (wb_socketcan_open(&bus, bus_if, ids, masks, nids, 0, err, sizeof err) < 0) {
+        fprintf(stderr, "armjoint-board node %ld: %s\n", node, err);
+        return 1;
+    }
+    uint32_t sid = WB_SENSOR_ID_BASE + (uint32_t)node, smask = 0x7FF;
+    if (wb_socketcan_open(&plant, plant_if, &sid, &smask, 1, 0, err, sizeof err) < 0) {
+        fprintf(stderr, "armjoint-board node %ld: %s\n", node, err);
+        wb_socketcan_close(&bus);
+        return 1;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    if (!quiet) {
+        fprintf(stderr, "armjoint-board node %ld (%s): bus %s, plant %s, period %ld us, "
+                        "watchdog %u ticks\n",
+                node, AJC_BACKEND_NAME, bus_if, plant_if, period_us, cfg.watchdog_ticks);
+    }
+
+    int rc = 0;
+    double last_plant = now_s();
+    while (!stop_requested) {
+        struct pollfd p[2] = {{bus.fd, POLLIN, 0}, {plant.fd, POLLIN, 0}};
+        int r = poll(p, 2, 100);
+        if (r < 0 && errno != EINTR) {
+            fprintf(stderr, "armjoint-board node %ld: poll: %s\n", node, strerror(errno));
+            rc = 1;
+            break;
+        }
+        wb_can_frame f, a;
+        /* robot bus first, always fully drained before a tick */
+        while (wb_bus_recv(&bus.iface, &f, 0) == 1) {
+            (void)wb_board_rx(&board, &f);
+        }
+        if (r > 0 && (p[1].revents & POLLIN) && wb_bus_recv(&plant.iface, &f, 0) == 1) {
+            while (wb_bus_recv(&bus.iface, &a, 0) == 1) {
+                (void)wb_board_rx(&board, &a);
+            }
+            last_plant = now_s();
+            if (wb_board_plant(&board, &f, &a) == WB_OK) {
+                if (wb_bus_send(&plant.iface, &a) < 0) {
+                    board.tx_errors++;
+                }
+            }
+            while (wb_board_pop_tx(&board, &a)) {
+                if (wb_bus_send(&bus.iface, &a) < 0 && board.tx_errors < 255u) {
+                    board.tx_errors++;
+                }
+            }
+        }
+        if (idle_exit > 0 && now_s() - last_plant > (double)idle_exit) {
+            if (!quiet) {
+                fprintf(stderr, "armjoint-board node %ld: no plant frame for %ld s, exiting\n",
+                        node, idle_exit);
+            }
+            break;
+        }
+    }
+    if (stats) {
+        write_stats(stats, &board, &bus, &plant);
+    }
+    if (!quiet) {
+        fprintf(stderr, "armjoint-board node %ld: %u ticks, state %d, %u accepted, %u rejected, "
+                        "%u refused\n",
+                node, board.tick, (int)board.state, board.accepted, board.rejected, board.refused);
+    }
+    wb_socketcan_close(&bus);
+    wb_socketcan_close(&plant);
+    return rc;
+}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# One vcan HIL run, inside tools/vcan/vcan-run: candump on both buses, four board processes,
+# the scripted master. Usage: run_hil.sh OUT_DIR BIN_DIR
+set -u
+out="$1"
+bin="$2"
+mkdir -p "$out"
+candump -L vcan0 vcan1 > "$out/candump.log" &
+dump=$!
+pids=()
+for n in 1 2 3 4; do
+  "$bin/armjoint-board" --node "$n" --stats "$out/board$n.json" 2> "$out/board$n.log" &
+  pids+=($!)
+done
+sleep 1 # the boards bind their sockets before the first sensor frame
+"$bin/hil_master" > "$out/master.log" 2>&1
+rc=$?
+kill -TERM "${pids[@]}" 2> /dev/null
+wait "${pids[@]}" 2> /dev/null
+sleep 0.2 # let candump write the last frames
+kill -TERM "$dump" 2> /dev/null
+wait "$dump" 2> /dev/null
+exit $rc

@@ -1,0 +1,85 @@
+"""vcan HIL test over real SocketCAN: four armjoint-board processes and the scripted master
+(tests/vcan/hil_master.c) on vcan0/vcan1, inside tools/vcan/vcan-run (a QEMU guest on machines
+whose kernel has no CAN, natively elsewhere).
+
+Checks: the master's own checks (enable, setpoint tracking against the plant stand-in,
+telemetry and heartbeat rates, watchdog expiry exactly 100 ticks after the last setpoint, the
+SAFE latch, recovery after CLEAR_FAULT), every board's frame counters, and that the candump -L
+log of both buses decodes fully with the DBC (the only exception being the one frame the master
+sends with a deliberately wrong length).
+"""
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import cantools
+import pytest
+
+ROOT = Path(os.environ.get("WB_ROOT", Path(__file__).resolve().parents[2]))
+BUILD = Path(os.environ.get("WB_HOST_BUILD", ROOT / "build" / "host"))
+DBC = ROOT / "firmware" / "protocol" / "wallbrace.dbc"
+
+
+@pytest.fixture(scope="module")
+def hil_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hil")
+    cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", "600", "--",
+           str(ROOT / "tests" / "vcan" / "run_hil.sh"), str(out), str(BUILD / "bin")]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    master = (out / "master.log").read_text() if (out / "master.log").exists() else ""
+    return r, out, master
+
+
+def test_master_checks_pass(hil_run):
+    r, out, master = hil_run
+    assert r.returncode == 0, f"vcan-run/master failed ({r.returncode}):\n{r.stderr}\n{master}"
+    assert "all checks passed" in master
+    # watchdog: each board entered SAFE 100 ticks after its last setpoint
+    safe = re.findall(r"node (\d): safe at tick (\d+) \(last setpoint (\d+)\)", master)
+    assert len(safe) == 4
+    for node, t_safe, t_feed in safe:
+        assert int(t_safe) - int(t_feed) == 100, master
+
+
+def test_board_counters(hil_run):
+    _, out, _ = hil_run
+    for n in range(1, 5):
+        stats = json.loads((out / f"board{n}.json").read_text())
+        assert stats["ticks"] == 3000
+        assert stats["state"] == 2  # ENABLED after the recovery
+        if n == 1:
+            assert stats["rejected"] == 2
+            assert stats["rejected_by"]["crc"] == 1
+            assert stats["rejected_by"]["length"] == 1
+        else:
+            assert stats["rejected"] == 0
+        # setpoints at 100 Hz and alpha at 200 Hz, minus the silent stretch, all accepted
+        assert stats["accepted"] > 300
+        assert stats["tx_dropped"] == 0
+
+
+def test_candump_log_decodes_with_dbc(hil_run):
+    _, out, _ = hil_run
+    db = cantools.database.load_file(str(DBC))
+    pattern = re.compile(r"^\((\d+\.\d+)\) (vcan[01]) ([0-9A-F]{3})#([0-9A-F]*)$")
+    lines = (out / "candump.log").read_text().splitlines()
+    assert len(lines) > 20000  # 3000 ticks x (4 sensor + 4 actuator) alone
+    failures, seen = [], set()
+    for line in lines:
+        m = pattern.match(line)
+        assert m, f"not a candump -L line: {line!r}"
+        fid, data = int(m.group(3), 16), bytes.fromhex(m.group(4))
+        try:
+            msg = db.get_message_by_frame_id(fid)
+            db.decode_message(fid, data)
+            seen.add(msg.name.rsplit("_", 1)[0])
+        except Exception as e:  # noqa: BLE001 - any decode error is a finding
+            failures.append((line, repr(e)))
+    # the master's deliberately short setpoint (DLC 5 on 0x031) is the only undecodable frame
+    assert len(failures) == 1, failures[:5]
+    assert failures[0][0].endswith(" vcan0 031#" + failures[0][0].split("#")[1])
+    assert len(failures[0][0].split("#")[1]) == 10
+    assert seen >= {"MODE", "ALPHA", "SETPOINT", "SENSOR", "ACTUATOR", "TELEM_A", "TELEM_B",
+                    "HEARTBEAT"}
