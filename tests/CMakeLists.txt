@@ -5,6 +5,7 @@
 #   board_*      the board application: state machine, watchdog, every bad-frame class
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
+#   fuzz_*       libFuzzer on the board's frame handler with invariants (short run)
 #   pytest_*     Python test suites (firmware image tools, vcan runner, ...)
 
 add_library(wb_check STATIC support/check.c)
@@ -52,6 +53,7 @@ endforeach()
 find_program(CPPCHECK cppcheck REQUIRED)
 add_test(NAME cppcheck
          COMMAND ${CMAKE_COMMAND} -E env WB_ROOT=${WB_ROOT} CPPCHECK=${CPPCHECK}
+                 WB_GEN_DIR=${CMAKE_BINARY_DIR}/gen
                  bash ${WB_ROOT}/tests/static/run_cppcheck.sh)
 
 # The scripted master + plant stand-in of the vcan HIL test (tests/vcan/test_hil_vcan.py).
@@ -59,8 +61,20 @@ add_executable(hil_master vcan/hil_master.c)
 target_link_libraries(hil_master wb_socketcan m)
 set_target_properties(hil_master PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The C side of the DBC consistency test (tests/protocol/test_dbc_consistency.py).
+add_executable(proto_vectors protocol/proto_vectors.c)
+target_link_libraries(proto_vectors wb_proto)
+
+# libFuzzer harness on the board's frame handler: a short run from the saved corpus here;
+# `make fuzz` runs 10 million executions per backend.
+find_program(CLANG clang REQUIRED)
+add_test(NAME fuzz_board_short
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.sh ${CMAKE_BINARY_DIR}/fuzz
+                 ${CMAKE_BINARY_DIR}/gen 20000)
+set_tests_properties(fuzz_board_short PROPERTIES TIMEOUT 600)
+
 # Python suites, with the project venv.
-foreach(suite fwtools vcan)
+foreach(suite protocol fwtools vcan)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
     add_test(NAME pytest_${suite}
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite})

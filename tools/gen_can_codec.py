@@ -146,7 +146,27 @@ def main():
                    f"WB_{t}_NSIG, WB_{t}_DLC, WB_{t}_CRC_SIG, WB_{t}_COUNTER_SIG}};")
         src.append("")
         w("")
+    w("/* Every frame type, for tools and tests that walk the whole protocol. */")
+    w("typedef struct {")
+    w("    const char *name;")
+    w("    uint32_t id_base;")
+    w("    uint8_t index_min, index_max;")
+    w("    const wb_frame_desc *desc;")
+    w("    const char *const *sig_names;")
+    w("} wb_frame_type;")
+    w(f"#define WB_FRAME_TYPE_COUNT {len(types)}u")
+    w("extern const wb_frame_type wb_frame_types[WB_FRAME_TYPE_COUNT];")
+    w("")
     w("#endif")
+    for t, members in types.items():
+        names = ", ".join(f'"{sg.name}"' for sg in members[0][1].signals)
+        src.append(f"static const char *const wb_{t.lower()}_names[] = {{{names}}};")
+    src.append("const wb_frame_type wb_frame_types[WB_FRAME_TYPE_COUNT] = {")
+    for t, members in types.items():
+        idx = [int(sf[1:]) if sf[0] in "NG" else 0 for sf, _ in members]
+        src.append(f'    {{"{t}", WB_{t}_ID_BASE, {min(idx)}u, {max(idx)}u, &wb_{t.lower()}_desc, '
+                   f"wb_{t.lower()}_names}},")
+    src.append("};")
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "wb_can_gen.h"), "w") as f:
         f.write("\n".join(lines) + "\n")

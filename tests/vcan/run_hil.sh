@@ -5,7 +5,10 @@ set -u
 out="$1"
 bin="$2"
 mkdir -p "$out"
-candump -L vcan0 vcan1 > "$out/candump.log" &
+# A large socket buffer (-r, needs CAP_NET_ADMIN: root in the guest) so a slow logger drops
+# nothing, and -T: candump exits by itself 3 s after the last frame, once it has drained its
+# backlog (under TCG it runs far behind the traffic; killing it would lose the tail).
+candump -r 16777216 -T 3000 -L vcan0 vcan1 > "$out/candump.log" &
 dump=$!
 pids=()
 for n in 1 2 3 4; do
@@ -17,7 +20,5 @@ sleep 1 # the boards bind their sockets before the first sensor frame
 rc=$?
 kill -TERM "${pids[@]}" 2> /dev/null
 wait "${pids[@]}" 2> /dev/null
-sleep 0.2 # let candump write the last frames
-kill -TERM "$dump" 2> /dev/null
 wait "$dump" 2> /dev/null
 exit $rc

@@ -91,6 +91,8 @@ int wb_socketcan_open(wb_socketcan *s, const char *ifname, const uint32_t *ids,
     if (n > 0) {
         struct can_filter flt[16];
         unsigned k = n > 16 ? 16 : n;
+        /* cppcheck follows only the n = 0 call sites here and calls the loop dead */
+        // cppcheck-suppress knownConditionTrueFalse
         for (unsigned i = 0; i < k; i++) {
             flt[i].can_id = ids[i];
             flt[i].can_mask = (masks ? masks[i] : CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;

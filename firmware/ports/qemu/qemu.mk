@@ -35,9 +35,10 @@ qemu-tests: $(QEMU_ELFS)
 define qemu_elf
 $(QEMU_BUILD)/$(1)/$(2).elf: $$($(2)_SRCS) $$(QEMU_SUPPORT) $$(CORE_SRCS) $$(CORE_HDRS) $$(QEMU_DIR)/mps2.ld
 	@mkdir -p $$(QEMU_BUILD)/$(1)/core-$(2)
-	cd $$(QEMU_BUILD)/$(1)/core-$(2) && $$(ARM_CC) $$(FW_CFLAGS) $$(call combo_cpu,$(1)) \
+	@echo "  CC    qemu/$(1)/$(2).elf"
+	@cd $$(QEMU_BUILD)/$(1)/core-$(2) && $$(ARM_CC) $$(FW_CFLAGS) $$(call combo_cpu,$(1)) \
 	    $$(call combo_backend,$(1)) $$(CORE_INC) -c $$(CORE_SRCS)
-	$$(ARM_CC) $$(QEMU_TEST_CFLAGS) $$(call combo_cpu,$(1)) $$(call combo_backend,$(1)) \
+	@$$(ARM_CC) $$(QEMU_TEST_CFLAGS) $$(call combo_cpu,$(1)) $$(call combo_backend,$(1)) \
 	    $$(QEMU_INC) $$($(2)_SRCS) $$(QEMU_SUPPORT) $$(QEMU_BUILD)/$(1)/core-$(2)/*.o \
 	    $$(QEMU_LDFLAGS) -o $$@
 endef

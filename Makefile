@@ -1,0 +1,50 @@
+# Entry point of the project. Every target first runs the idempotent set-up step.
+#   make            build the host side (build/host: core libraries, tests; later sim/planner)
+#   make firmware   build the flashable images, the manifest, and the on-target test images
+#   make test       set up, build everything, run every test (ctest)
+#   make bench      instruction counts per control step (target ISA under QEMU, host callgrind)
+#   make fuzz       the long fuzz run of the board frame handler (FUZZ_RUNS per backend)
+#   make setup      install the Debian packages and the Python venv (.venv)
+#   make clean      remove build/
+
+ROOT := $(CURDIR)
+BUILD := $(ROOT)/build
+JOBS ?= 2
+PY := $(ROOT)/.venv/bin/python
+CMAKE_HOST := cmake -S host_sim -G Ninja -DWB_FW_BUILD=$(BUILD)/firmware -DWB_PYTHON=$(PY)
+
+FUZZ_RUNS ?= 10000000
+
+.PHONY: all setup host firmware test bench fuzz clean help
+
+all: host
+
+help:
+	@sed -n '2,9p' Makefile
+
+setup:
+	@bash tools/setup.sh
+
+host: setup
+	@$(CMAKE_HOST) -B $(BUILD)/host -DCMAKE_BUILD_TYPE=Debug -DWB_SANITIZE=ON > /dev/null
+	@cmake --build $(BUILD)/host -j $(JOBS)
+
+firmware: setup
+	@$(MAKE) --no-print-directory -C firmware BUILD=$(BUILD)/firmware all
+
+test: setup
+	@$(MAKE) --no-print-directory firmware
+	@$(MAKE) --no-print-directory host
+	ctest --test-dir $(BUILD)/host --output-on-failure -j $(JOBS)
+
+bench: setup
+	@$(MAKE) --no-print-directory firmware
+	@$(CMAKE_HOST) -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
+	@cmake --build $(BUILD)/bench -j $(JOBS) --target bench_step_host_fixed bench_step_host_float
+	$(PY) tools/bench_core.py --fw-build $(BUILD)/firmware --host-build $(BUILD)/bench
+
+fuzz: host
+	bash tests/fuzz/fuzz.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,660 @@
+#!/usr/bin/env python3
+"""fwimage.py - stamp, inspect and verify joint firmware images (.elf, .bin, .hex).
+
+The image header (firmware/boards/image_header.h is the reference; the table is repeated in
+HEADER_FIELDS below) sits at offset 0x200 from the image start, right after the vector table.
+The image is every loaded byte from the load address (0x08000000) to the end of the .data
+initializers: exactly the .bin, the data records of the .hex, the PROGBITS sections of the .elf
+at their load addresses. Gaps (none in images built by boards.mk) read as 0xFF, the erased
+flash value, in all three formats.
+
+PAYLOAD and CRC: CRC-32 (IEEE 802.3, zlib.crc32) over image bytes [0, image_length) with the 4
+bytes of the header's crc32 field taken as zero. The boot check in the firmware computes the
+same (firmware/boards/common/image_check.c).
+
+Subcommands (each has --help):
+  stamp   write image_length, git hash, flags and CRC into an image's header
+  info    print the header fields
+  verify  exit 0 if magic, header version, length and CRC are good; otherwise print what is
+          wrong and exit 1 (2 for unreadable files / usage errors)
+
+Python 3 standard library only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+from dataclasses import dataclass
+
+MAGIC = 0x4A4F494E
+HEADER_VERSION = 1
+HEADER_OFFSET = 0x200
+HEADER_SIZE = 64
+LOAD_ADDRESS = 0x08000000
+ERASED = 0xFF
+
+FLAG_STAMPED = 0x01
+FLAG_GIT_UNKNOWN = 0x02
+FLAG_GIT_DIRTY = 0x04
+
+# (name, struct format, offset) - little-endian, 64 bytes; mirrors image_header.h.
+HEADER_FIELDS = [
+    ("magic", "I", 0x00),
+    ("header_version", "H", 0x04),
+    ("header_size", "H", 0x06),
+    ("fw_major", "B", 0x08),
+    ("fw_minor", "B", 0x09),
+    ("fw_patch", "B", 0x0A),
+    ("flags", "B", 0x0B),
+    ("target_devid", "H", 0x0C),
+    ("cpu_partno", "H", 0x0E),
+    ("backend", "B", 0x10),
+    ("core_api_major", "B", 0x11),
+    ("core_api_minor", "B", 0x12),
+    ("reserved0", "B", 0x13),
+    ("load_address", "I", 0x14),
+    ("image_length", "I", 0x18),
+    ("crc32", "I", 0x1C),
+    ("git_sha1", "20s", 0x20),
+    ("board", "12s", 0x34),
+]
+HEADER_STRUCT = struct.Struct("<" + "".join(f for _, f, _ in HEADER_FIELDS))
+assert HEADER_STRUCT.size == HEADER_SIZE
+_off = 0
+for _name, _fmt, _o in HEADER_FIELDS:
+    assert _o == _off, _name
+    _off += struct.calcsize("<" + _fmt)
+CRC_FIELD_OFFSET = HEADER_OFFSET + 0x1C
+
+BACKENDS = {1: "fixed-q16.16", 2: "float32"}
+DEVIDS = {0x421: "STM32F446", 0x411: "STM32F2xx"}
+PARTNOS = {0xC24: "Cortex-M4", 0xC23: "Cortex-M3"}
+
+EXIT_OK, EXIT_BAD, EXIT_USAGE = 0, 1, 2
+
+
+class ImageError(Exception):
+    """The file is not a readable image (format problem, not a verification result)."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Image model: a base address and contiguous bytes.
+
+
+@dataclass
+class Image:
+    path: str
+    kind: str  # "bin", "hex", "elf"
+    base: int
+    data: bytearray
+    gaps: int = 0  # bytes filled with 0xFF between records/sections
+
+
+def _assemble(chunks: list[tuple[int, bytes]], path: str, kind: str) -> Image:
+    chunks = [(a, d) for a, d in chunks if d]
+    if not chunks:
+        raise ImageError(f"{path}: no loadable data")
+    chunks.sort()
+    base = chunks[0][0]
+    end = max(a + len(d) for a, d in chunks)
+    if end - base > 64 * 1024 * 1024:
+        raise ImageError(f"{path}: loadable data spans {end - base} bytes (not one flash image)")
+    buf = bytearray([ERASED]) * (end - base)
+    covered = bytearray(end - base)
+    for a, d in chunks:
+        o = a - base
+        if any(covered[o:o + len(d)]):
+            raise ImageError(f"{path}: overlapping data at 0x{a:08x}")
+        buf[o:o + len(d)] = d
+        covered[o:o + len(d)] = b"\x01" * len(d)
+    gaps = covered.count(0)
+    return Image(path, kind, base, buf, gaps)
+
+
+def parse_ihex(text: str, path: str) -> list[tuple[int, bytes]]:
+    chunks: list[tuple[int, bytes]] = []
+    upper = 0
+    seen_eof = False
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        if not line:
+            continue
+        if not line.startswith(":"):
+            raise ImageError(f"{path}:{lineno}: not an Intel HEX record")
+        try:
+            rec = bytes.fromhex(line[1:])
+        except ValueError as e:
+            raise ImageError(f"{path}:{lineno}: bad hex digits") from e
+        if len(rec) < 5 or len(rec) != rec[0] + 5:
+            raise ImageError(f"{path}:{lineno}: record length mismatch")
+        if sum(rec) & 0xFF:
+            raise ImageError(f"{path}:{lineno}: record checksum mismatch")
+        addr, rtype, payload = (rec[1] << 8) | rec[2], rec[3], rec[4:4 + rec[0]]
+        if seen_eof:
+            raise ImageError(f"{path}:{lineno}: data after end-of-file record")
+        if rtype == 0x00:
+            chunks.append((upper + addr, bytes(payload)))
+        elif rtype == 0x01:
+            seen_eof = True
+        elif rtype == 0x02:
+            upper = int.from_bytes(payload, "big") << 4
+        elif rtype == 0x04:
+            upper = int.from_bytes(payload, "big") << 16
+        elif rtype in (0x03, 0x05):
+            pass  # start address records
+        else:
+            raise ImageError(f"{path}:{lineno}: unknown record type {rtype:#04x}")
+    if not seen_eof:
+        raise ImageError(f"{path}: no end-of-file record (truncated hex)")
+    return chunks
+
+
+def write_ihex(base: int, data: bytes) -> str:
+    lines = []
+
+    def rec(rtype: int, addr: int, payload: bytes) -> str:
+        body = bytes([len(payload), (addr >> 8) & 0xFF, addr & 0xFF, rtype]) + payload
+        return ":" + (body + bytes([(-sum(body)) & 0xFF])).hex().upper()
+
+    upper = None
+    for off in range(0, len(data), 16):
+        addr = base + off
+        if upper != addr >> 16:
+            upper = addr >> 16
+            lines.append(rec(0x04, 0, upper.to_bytes(2, "big")))
+        lines.append(rec(0x00, addr & 0xFFFF, bytes(data[off:off + 16])))
+    lines.append(rec(0x01, 0, b""))
+    return "\n".join(lines) + "\n"
+
+
+# ELF32 little-endian, the parts needed: section headers and program headers.
+SHT_PROGBITS, SHT_NOBITS = 1, 8
+SHF_WRITE, SHF_ALLOC, SHF_EXECINSTR = 0x1, 0x2, 0x4
+PT_LOAD = 1
+
+
+@dataclass
+class ElfSection:
+    name: str
+    type: int
+    flags: int
+    addr: int
+    offset: int
+    size: int
+    lma: int
+
+
+def elf_sections(blob: bytes, path: str) -> list[ElfSection]:
+    if blob[:4] != b"\x7fELF":
+        raise ImageError(f"{path}: not an ELF file")
+    if blob[4] != 1 or blob[5] != 1:
+        raise ImageError(f"{path}: only 32-bit little-endian ELF is supported")
+    (e_phoff, e_shoff) = struct.unpack_from("<II", blob, 0x1C)
+    (e_phentsize, e_phnum, e_shentsize, e_shnum, e_shstrndx) = struct.unpack_from(
+        "<HHHHH", blob, 0x2A)
+    phdrs = []
+    for i in range(e_phnum):
+        p_type, p_offset, p_vaddr, p_paddr, p_filesz, p_memsz = struct.unpack_from(
+            "<IIIIII", blob, e_phoff + i * e_phentsize)
+        if p_type == PT_LOAD:
+            phdrs.append((p_offset, p_vaddr, p_paddr, p_filesz, p_memsz))
+    raw = []
+    for i in range(e_shnum):
+        raw.append(struct.unpack_from("<IIIIIIIIII", blob, e_shoff + i * e_shentsize))
+    if not raw:
+        raise ImageError(f"{path}: no section headers")
+    strtab = raw[e_shstrndx]
+    names = blob[strtab[4]:strtab[4] + strtab[5]]
+    out = []
+    for sh_name, sh_type, sh_flags, sh_addr, sh_offset, sh_size, *_ in raw:
+        name = names[sh_name:names.index(b"\0", sh_name)].decode()
+        lma = sh_addr
+        for p_offset, p_vaddr, p_paddr, p_filesz, _ in phdrs:
+            if sh_type != SHT_NOBITS and p_offset <= sh_offset < p_offset + max(p_filesz, 1):
+                lma = p_paddr + (sh_offset - p_offset)
+                break
+        out.append(ElfSection(name, sh_type, sh_flags, sh_addr, sh_offset, sh_size, lma))
+    return out
+
+
+def elf_loaded(sections: list[ElfSection]) -> list[ElfSection]:
+    """Sections that end up in flash: allocated, with contents (what objcopy -O binary emits)."""
+    return [s for s in sections
+            if s.flags & SHF_ALLOC and s.type != SHT_NOBITS and s.size > 0]
+
+
+def elf_symbols(blob: bytes, path: str) -> dict[str, tuple[int, int, int]]:
+    """name -> (value, size, info) from .symtab."""
+    sections = elf_sections(blob, path)
+    symtab = next((s for s in sections if s.name == ".symtab"), None)
+    strtab = next((s for s in sections if s.name == ".strtab"), None)
+    out: dict[str, tuple[int, int, int]] = {}
+    if symtab is None or strtab is None:
+        return out
+    strs = blob[strtab.offset:strtab.offset + strtab.size]
+    for i in range(symtab.size // 16):
+        st_name, st_value, st_size, st_info, _, _ = struct.unpack_from(
+            "<IIIBBH", blob, symtab.offset + 16 * i)
+        if st_name:
+            name = strs[st_name:strs.index(b"\0", st_name)].decode()
+            out.setdefault(name, (st_value, st_size, st_info))
+    return out
+
+
+def load_image(path: str) -> Image:
+    try:
+        with open(path, "rb") as f:
+            blob = f.read()
+    except OSError as e:
+        raise ImageError(f"{path}: {e.strerror}") from e
+    kind = image_kind(path, blob)
+    if kind == "elf":
+        secs = elf_loaded(elf_sections(blob, path))
+        return _assemble([(s.lma, blob[s.offset:s.offset + s.size]) for s in secs], path, kind)
+    if kind == "hex":
+        try:
+            text = blob.decode("ascii")
+        except UnicodeDecodeError as e:
+            raise ImageError(f"{path}: not ASCII (not an Intel HEX file)") from e
+        return _assemble(parse_ihex(text, path), path, kind)
+    if not blob:
+        raise ImageError(f"{path}: empty file")
+    return Image(path, "bin", LOAD_ADDRESS, bytearray(blob))
+
+
+def image_kind(path: str, blob: bytes | None = None) -> str:
+    ext = os.path.splitext(path)[1].lower()
+    if ext in (".elf", ".axf", ".out"):
+        return "elf"
+    if ext in (".hex", ".ihex", ".ihx"):
+        return "hex"
+    if ext == ".bin":
+        return "bin"
+    if blob is not None:
+        if blob[:4] == b"\x7fELF":
+            return "elf"
+        if blob[:1] == b":":
+            return "hex"
+    return "bin"
+
+
+# ---------------------------------------------------------------------------------------------
+# Header and CRC.
+
+
+def parse_header(data: bytes) -> dict:
+    if len(data) < HEADER_OFFSET + HEADER_SIZE:
+        raise ValueError("too short for a header")
+    vals = HEADER_STRUCT.unpack_from(data, HEADER_OFFSET)
+    return {name: v for (name, _, _), v in zip(HEADER_FIELDS, vals)}
+
+
+def pack_header(h: dict) -> bytes:
+    return HEADER_STRUCT.pack(*(h[name] for name, _, _ in HEADER_FIELDS))
+
+
+def payload_crc(data: bytes, length: int) -> int:
+    """CRC-32 of data[0:length] with the header's crc32 field read as zero."""
+    c = zlib.crc32(data[:CRC_FIELD_OFFSET])
+    c = zlib.crc32(b"\0\0\0\0", c)
+    c = zlib.crc32(data[CRC_FIELD_OFFSET + 4:length], c)
+    return c & 0xFFFFFFFF
+
+
+def version_str(h: dict) -> str:
+    return f"{h['fw_major']}.{h['fw_minor']}.{h['fw_patch']}"
+
+
+def git_hex(h: dict) -> str:
+    return h["git_sha1"].hex()
+
+
+def board_str(h: dict) -> str:
+    return h["board"].split(b"\0", 1)[0].decode("ascii", "replace")
+
+
+def check(img: Image) -> tuple[bool, list[str], dict | None]:
+    """Verification of one image. Returns (ok, messages, header or None)."""
+    data = img.data
+    where = f"{img.path}"
+    if img.base != LOAD_ADDRESS and img.kind != "bin":
+        return False, [f"{where}: load address mismatch: image starts at 0x{img.base:08x}, "
+                       f"expected 0x{LOAD_ADDRESS:08x}"], None
+    if len(data) < HEADER_OFFSET + HEADER_SIZE:
+        return False, [f"{where}: truncated: {len(data)} bytes, too short to hold the "
+                       f"{HEADER_SIZE}-byte image header at offset 0x{HEADER_OFFSET:x}"], None
+    h = parse_header(data)
+    if h["magic"] != MAGIC:
+        return False, [f"{where}: bad magic: 0x{h['magic']:08x} at offset 0x{HEADER_OFFSET:x}, "
+                       f"expected 0x{MAGIC:08x} (not a joint image, or header not at "
+                       f"0x{HEADER_OFFSET:x})"], h
+    if h["header_version"] != HEADER_VERSION or h["header_size"] != HEADER_SIZE:
+        return False, [f"{where}: unsupported header: version {h['header_version']} size "
+                       f"{h['header_size']} (this tool knows version {HEADER_VERSION}, size "
+                       f"{HEADER_SIZE})"], h
+    if h["load_address"] != img.base:
+        return False, [f"{where}: load address mismatch: header says 0x{h['load_address']:08x}, "
+                       f"image starts at 0x{img.base:08x}"], h
+    if not h["flags"] & FLAG_STAMPED or h["image_length"] == 0:
+        return False, [f"{where}: not stamped: image_length {h['image_length']}, flags "
+                       f"0x{h['flags']:02x} (run `fwimage.py stamp`)"], h
+    n = h["image_length"]
+    if len(data) < n:
+        return False, [f"{where}: truncated: image has {len(data)} bytes but the header says "
+                       f"image_length = {n}"], h
+    if len(data) > n:
+        return False, [f"{where}: length mismatch: image has {len(data)} bytes, header says "
+                       f"image_length = {n} ({len(data) - n} bytes more)"], h
+    crc = payload_crc(data, n)
+    if crc != h["crc32"]:
+        return False, [f"{where}: CRC mismatch: header says 0x{h['crc32']:08x}, computed "
+                       f"0x{crc:08x} over {n} bytes"], h
+    msgs = [f"{where}: OK ({img.kind}, {n} bytes, CRC 0x{crc:08x}, v{version_str(h)}, "
+            f"{board_str(h)}, {BACKENDS.get(h['backend'], h['backend'])}, "
+            f"git {git_hex(h)[:12]}{' dirty' if h['flags'] & FLAG_GIT_DIRTY else ''}"
+            f"{' unknown' if h['flags'] & FLAG_GIT_UNKNOWN else ''})"]
+    if img.gaps:
+        msgs.append(f"{where}: note: {img.gaps} gap bytes read as 0x{ERASED:02X}")
+    return True, msgs, h
+
+
+# ---------------------------------------------------------------------------------------------
+# Git identity.
+
+
+def git_identity(repo: str) -> tuple[bytes, int]:
+    """(20-byte SHA-1, flags) of the checkout at repo; zeros + GIT_UNKNOWN if unavailable.
+    Read-only: `git rev-parse HEAD` and `git status --porcelain` (dirty = any tracked change
+    or untracked, not ignored file)."""
+    try:
+        sha = subprocess.run(["git", "-C", repo, "rev-parse", "HEAD"], capture_output=True,
+                             text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return bytes(20), FLAG_GIT_UNKNOWN
+    text = sha.stdout.strip()
+    if sha.returncode != 0 or len(text) != 40:
+        return bytes(20), FLAG_GIT_UNKNOWN
+    try:
+        digest = bytes.fromhex(text)
+    except ValueError:
+        return bytes(20), FLAG_GIT_UNKNOWN
+    flags = 0
+    try:
+        st = subprocess.run(["git", "-C", repo, "status", "--porcelain"],
+                            capture_output=True, text=True, timeout=60)
+        if st.returncode != 0 or st.stdout.strip():
+            flags |= FLAG_GIT_DIRTY
+    except (OSError, subprocess.SubprocessError):
+        flags |= FLAG_GIT_DIRTY
+    return digest, flags
+
+
+# ---------------------------------------------------------------------------------------------
+# Commands.
+
+
+def stamp_bytes(data: bytearray, sha: bytes, git_flags: int, fw_version: str | None,
+                path: str) -> dict:
+    """Stamps data (the whole image) in place; returns the new header."""
+    if len(data) < HEADER_OFFSET + HEADER_SIZE:
+        raise ImageError(f"{path}: truncated: too short to hold the image header")
+    h = parse_header(data)
+    if h["magic"] != MAGIC:
+        raise ImageError(f"{path}: bad magic 0x{h['magic']:08x}: no image header at "
+                         f"0x{HEADER_OFFSET:x}")
+    if h["header_version"] != HEADER_VERSION or h["header_size"] != HEADER_SIZE:
+        raise ImageError(f"{path}: unsupported header version {h['header_version']}")
+    if fw_version is not None and version_str(h) != fw_version:
+        raise ImageError(f"{path}: header carries version {version_str(h)} but --fw-version is "
+                         f"{fw_version}")
+    h["image_length"] = len(data)
+    h["git_sha1"] = sha
+    h["flags"] = (h["flags"] & ~(FLAG_GIT_UNKNOWN | FLAG_GIT_DIRTY)) | FLAG_STAMPED | git_flags
+    h["crc32"] = 0
+    data[HEADER_OFFSET:HEADER_OFFSET + HEADER_SIZE] = pack_header(h)
+    h["crc32"] = payload_crc(data, len(data))
+    data[HEADER_OFFSET:HEADER_OFFSET + HEADER_SIZE] = pack_header(h)
+    return h
+
+
+def _write_atomic(path: str, blob: bytes) -> None:
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".fwimage-")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(blob)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _resolve_git(args) -> tuple[bytes, int]:
+    if args.git_sha is not None:
+        s = args.git_sha.strip().lower()
+        if s in ("", "none", "unknown"):
+            return bytes(20), FLAG_GIT_UNKNOWN | (FLAG_GIT_DIRTY if args.dirty else 0)
+        if len(s) != 40:
+            raise ImageError(f"--git-sha must be 40 hex digits, got {len(s)}")
+        return bytes.fromhex(s), FLAG_GIT_DIRTY if args.dirty else 0
+    return git_identity(args.repo)
+
+
+def cmd_stamp(args) -> int:
+    sha, gflags = _resolve_git(args)
+    src = args.image
+    kind = image_kind(src)
+    out = args.output or src
+    if kind == "elf":
+        with open(src, "rb") as f:
+            blob = bytearray(f.read())
+        img = load_image(src)
+        h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
+        # Patch the header bytes in the ELF file at the file offset of its section.
+        hdr_addr = img.base + HEADER_OFFSET
+        for s in elf_loaded(elf_sections(bytes(blob), src)):
+            if s.lma <= hdr_addr and hdr_addr + HEADER_SIZE <= s.lma + s.size:
+                o = s.offset + (hdr_addr - s.lma)
+                blob[o:o + HEADER_SIZE] = img.data[HEADER_OFFSET:HEADER_OFFSET + HEADER_SIZE]
+                break
+        else:
+            raise ImageError(f"{src}: no section holds the header at 0x{hdr_addr:08x}")
+        _write_atomic(out, bytes(blob))
+        derived = []
+        objcopy = args.objcopy or shutil.which("arm-none-eabi-objcopy")
+        for target, fmt in ((args.bin, "binary"), (args.hex, "ihex")):
+            if not target:
+                continue
+            if objcopy:
+                extra = ["--gap-fill", "0xff"] if fmt == "binary" else []
+                r = subprocess.run([objcopy, "-O", fmt, *extra, out, target],
+                                   capture_output=True, text=True)
+                if r.returncode != 0:
+                    raise ImageError(f"objcopy failed for {target}: {r.stderr.strip()}")
+            elif fmt == "binary":
+                _write_atomic(target, bytes(img.data))
+            else:
+                _write_atomic(target, write_ihex(img.base, img.data).encode())
+            derived.append(target)
+        # All outputs must be the same image.
+        for p in [out, *derived]:
+            other = load_image(p)
+            if other.base != img.base or other.data != img.data:
+                raise ImageError(f"{p}: differs from the stamped image after conversion")
+    else:
+        img = load_image(src)
+        h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
+        if image_kind(out) == "hex":
+            _write_atomic(out, write_ihex(img.base, img.data).encode())
+        else:
+            _write_atomic(out, bytes(img.data))
+        for target, fmt in ((args.bin, "bin"), (args.hex, "hex")):
+            if target:
+                blob = bytes(img.data) if fmt == "bin" else write_ihex(img.base, img.data).encode()
+                _write_atomic(target, blob)
+    if not args.quiet:
+        print(f"fwimage: stamped {out}: {h['image_length']} bytes, CRC 0x{h['crc32']:08x}, "
+              f"v{version_str(h)}, git {git_hex(h)}"
+              f"{' (dirty)' if h['flags'] & FLAG_GIT_DIRTY else ''}"
+              f"{' (unknown)' if h['flags'] & FLAG_GIT_UNKNOWN else ''}")
+    return EXIT_OK
+
+
+def header_summary(img: Image) -> dict:
+    ok, msgs, h = check(img)
+    info = {"path": img.path, "format": img.kind, "base": img.base, "size": len(img.data),
+            "valid": ok, "messages": msgs}
+    if h is not None:
+        info["header"] = {
+            "magic": f"0x{h['magic']:08x}",
+            "header_version": h["header_version"],
+            "header_size": h["header_size"],
+            "firmware_version": version_str(h),
+            "flags": h["flags"],
+            "stamped": bool(h["flags"] & FLAG_STAMPED),
+            "git_unknown": bool(h["flags"] & FLAG_GIT_UNKNOWN),
+            "git_dirty": bool(h["flags"] & FLAG_GIT_DIRTY),
+            "target_devid": h["target_devid"],
+            "cpu_partno": h["cpu_partno"],
+            "backend": h["backend"],
+            "backend_name": BACKENDS.get(h["backend"], "unknown"),
+            "core_api": f"{h['core_api_major']}.{h['core_api_minor']}",
+            "load_address": f"0x{h['load_address']:08x}",
+            "image_length": h["image_length"],
+            "crc32": f"0x{h['crc32']:08x}",
+            "git_sha1": git_hex(h),
+            "board": board_str(h),
+        }
+    return info
+
+
+def cmd_info(args) -> int:
+    rc = EXIT_OK
+    for path in args.images:
+        img = load_image(path)
+        s = header_summary(img)
+        if args.json:
+            print(json.dumps(s, indent=2))
+            continue
+        h = s.get("header")
+        print(f"{path} ({img.kind}, {len(img.data)} bytes from 0x{img.base:08x})")
+        if h is None:
+            print("  no header: " + "; ".join(s["messages"]))
+            rc = EXIT_BAD
+            continue
+        flags = [n for n, b in (("stamped", FLAG_STAMPED), ("git-unknown", FLAG_GIT_UNKNOWN),
+                                ("git-dirty", FLAG_GIT_DIRTY)) if h["flags"] & b]
+        rows = [
+            ("magic", f"{h['magic']}" + (" (JOIN)" if int(h["magic"], 16) == MAGIC else
+                                         " (not a joint image)")),
+            ("header", f"version {h['header_version']}, {h['header_size']} bytes at "
+                       f"offset 0x{HEADER_OFFSET:x}"),
+            ("firmware version", h["firmware_version"]),
+            ("board", h["board"]),
+            ("target", f"DEV_ID 0x{h['target_devid']:03x} "
+                       f"({DEVIDS.get(h['target_devid'], 'unknown')}), CPU part 0x"
+                       f"{h['cpu_partno']:03x} ({PARTNOS.get(h['cpu_partno'], 'unknown')})"),
+            ("backend", f"{h['backend']} ({h['backend_name']})"),
+            ("core API", h["core_api"]),
+            ("load address", h["load_address"]),
+            ("image length", f"{h['image_length']} bytes"),
+            ("crc32", h["crc32"]),
+            ("git", h["git_sha1"] + ("  [unknown]" if h["git_unknown"] else "") +
+                    ("  [dirty]" if h["git_dirty"] else "")),
+            ("flags", f"0x{h['flags']:02x} ({', '.join(flags) or 'none'})"),
+            ("verify", "OK" if s["valid"] else "; ".join(s["messages"])),
+        ]
+        for k, v in rows:
+            print(f"  {k:17s} {v}")
+        if not s["valid"]:
+            rc = EXIT_BAD
+    return rc
+
+
+def cmd_verify(args) -> int:
+    rc = EXIT_OK
+    first: Image | None = None
+    for path in args.images:
+        img = load_image(path)
+        ok, msgs, _ = check(img)
+        out = sys.stdout if ok else sys.stderr
+        for m in msgs:
+            print(("" if ok else "fwimage: FAIL ") + m, file=out)
+        if not ok:
+            rc = EXIT_BAD
+            continue
+        if args.same:
+            if first is None:
+                first = img
+            elif first.base != img.base or first.data != img.data:
+                print(f"fwimage: FAIL {path}: not the same image as {first.path}", file=sys.stderr)
+                rc = EXIT_BAD
+    return rc
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="fwimage.py", description=__doc__.split("\n\n")[0],
+        epilog="Image header, payload and CRC: see firmware/boards/README.md.")
+    sub = p.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
+
+    s = sub.add_parser(
+        "stamp", help="write length, git hash, flags and CRC into the image header",
+        description="Stamp an image: image_length = size of the image, git SHA-1 and flags, then "
+                    "the CRC-32 of the payload. An ELF is patched in its .image_header section "
+                    "and the .bin/.hex are derived from it (objcopy), then all are re-read and "
+                    "compared.")
+    s.add_argument("image", help="unstamped image (.elf, .bin or .hex)")
+    s.add_argument("-o", "--output", help="stamped image (default: in place); same format")
+    s.add_argument("--bin", help="also write the stamped image as raw binary here")
+    s.add_argument("--hex", help="also write the stamped image as Intel HEX here")
+    s.add_argument("--objcopy", help="objcopy used to derive .bin/.hex from an ELF "
+                                     "(default: arm-none-eabi-objcopy on PATH, else built-in)")
+    s.add_argument("--repo", default=".", help="git checkout the hash is read from (default .)")
+    s.add_argument("--git-sha", help="use this 40-hex-digit SHA-1 instead of asking git "
+                                     "('none' = unknown)")
+    s.add_argument("--dirty", action="store_true", help="with --git-sha: mark the tree dirty")
+    s.add_argument("--fw-version", help="fail unless the header carries this major.minor.patch")
+    s.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    s.set_defaults(func=cmd_stamp)
+
+    i = sub.add_parser("info", help="print the header fields",
+                       description="Print the image header of each IMAGE human-readably "
+                                   "(exit 1 if an image does not verify).")
+    i.add_argument("images", nargs="+", metavar="IMAGE", help=".elf, .bin or .hex")
+    i.add_argument("--json", action="store_true", help="machine-readable output")
+    i.set_defaults(func=cmd_info)
+
+    v = sub.add_parser(
+        "verify", help="check magic, header version, length and CRC",
+        description="Exit 0 if every IMAGE has the right magic, header version, length and "
+                    "CRC; otherwise name what is wrong (bad magic, truncated, length mismatch, "
+                    "CRC mismatch with expected and actual) and exit 1. Exit 2 if a file cannot "
+                    "be read as an image at all.")
+    v.add_argument("images", nargs="+", metavar="IMAGE", help=".elf, .bin or .hex")
+    v.add_argument("--same", action="store_true",
+                   help="also require all IMAGEs to hold the identical image (elf/bin/hex trio)")
+    v.set_defaults(func=cmd_verify)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ImageError as e:
+        print(f"fwimage: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())
