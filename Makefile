@@ -2,6 +2,7 @@
 #   make            build the host side (build/host: core libraries, tests; later sim/planner)
 #   make firmware   build the flashable images, the manifest, and the on-target test images
 #   make test       set up, build everything, run every test (ctest)
+#   make hil        the scripted HIL session over vcan (boards + master + plant stand-in)
 #   make bench      instruction counts per control step (target ISA under QEMU, host callgrind)
 #   make fuzz       the long fuzz run of the board frame handler (FUZZ_RUNS per backend)
 #   make setup      install the Debian packages and the Python venv (.venv)
@@ -15,12 +16,12 @@ CMAKE_HOST := cmake -S host_sim -G Ninja -DWB_FW_BUILD=$(BUILD)/firmware -DWB_PY
 
 FUZZ_RUNS ?= 10000000
 
-.PHONY: all setup host firmware test bench fuzz clean help
+.PHONY: all setup host firmware test bench fuzz hil clean help
 
 all: host
 
 help:
-	@sed -n '2,9p' Makefile
+	@sed -n '2,10p' Makefile
 
 setup:
 	@bash tools/setup.sh
@@ -42,6 +43,10 @@ bench: setup
 	@$(CMAKE_HOST) -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
 	@cmake --build $(BUILD)/bench -j $(JOBS) --target bench_step_host_fixed bench_step_host_float
 	$(PY) tools/bench_core.py --fw-build $(BUILD)/firmware --host-build $(BUILD)/bench
+
+hil: setup
+	@$(MAKE) --no-print-directory host
+	tools/hil_session.sh $(HIL_OUT)
 
 fuzz: host
 	bash tests/fuzz/fuzz.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)

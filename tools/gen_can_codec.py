@@ -173,8 +173,11 @@ def main():
     with open(os.path.join(args.out, "wb_can_gen.c"), "w") as f:
         f.write("\n".join(src) + "\n")
     with open(os.path.join(args.out, "wb_can_frames.md"), "w") as f:
-        f.write("Generated from firmware/protocol/wallbrace.dbc by tools/gen_can_codec.py. "
-                "k = node (N) or arm group (G) index; MODE k = 0 is the broadcast.\n\n")
+        f.write("# CAN frame table\n\nGenerated from firmware/protocol/wallbrace.dbc by "
+                "tools/gen_can_codec.py (do not edit; a test checks it is current). "
+                "k = node (N) or arm group (G) index; MODE k = 0 is the broadcast. "
+                "All signals little-endian; ranges are enforced: the encoder saturates to them, "
+                "the decoder rejects values outside them.\n\n")
         f.write("\n".join(md) + "\n")
     return 0
 

@@ -5,6 +5,7 @@ import math
 import os
 import random
 import subprocess
+import sys
 from pathlib import Path
 
 import cantools
@@ -138,3 +139,13 @@ def test_c_decoder_rejects_out_of_range_and_bad_crc():
     for g, (status, name, what) in zip(got, want):
         assert g.split()[0] == status, (name, what, g)
     assert sum(1 for w in want if w[0] == "5") >= 10
+
+
+def test_frame_table_doc_is_generated_from_the_current_dbc(tmp_path):
+    """firmware/protocol/FRAMES.md is the generator's output for the DBC as it is now."""
+    subprocess.run([sys.executable, str(ROOT / "tools" / "gen_can_codec.py"),
+                    str(ROOT / "firmware" / "protocol" / "wallbrace.dbc"), "-o", str(tmp_path)],
+                   check=True)
+    want = (tmp_path / "wb_can_frames.md").read_text()
+    have = (ROOT / "firmware" / "protocol" / "FRAMES.md").read_text()
+    assert have == want, "FRAMES.md is stale: copy build/host/gen/wb_can_frames.md over it"

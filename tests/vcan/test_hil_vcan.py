@@ -12,6 +12,7 @@ import json
 import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import cantools
@@ -62,24 +63,17 @@ def test_board_counters(hil_run):
 
 def test_candump_log_decodes_with_dbc(hil_run):
     _, out, _ = hil_run
+    sys.path.insert(0, str(ROOT / "tools"))
+    from candump_decode import decode_log
     db = cantools.database.load_file(str(DBC))
-    pattern = re.compile(r"^\((\d+\.\d+)\) (vcan[01]) ([0-9A-F]{3})#([0-9A-F]*)$")
     lines = (out / "candump.log").read_text().splitlines()
-    assert len(lines) > 20000  # 3000 ticks x (4 sensor + 4 actuator) alone
-    failures, seen = [], set()
-    for line in lines:
-        m = pattern.match(line)
-        assert m, f"not a candump -L line: {line!r}"
-        fid, data = int(m.group(3), 16), bytes.fromhex(m.group(4))
-        try:
-            msg = db.get_message_by_frame_id(fid)
-            db.decode_message(fid, data)
-            seen.add(msg.name.rsplit("_", 1)[0])
-        except Exception as e:  # noqa: BLE001 - any decode error is a finding
-            failures.append((line, repr(e)))
+    # 3000 ticks x (4 sensor + 4 actuator frames) on the plant bus alone, nothing dropped
+    assert sum(" vcan1 " in line for line in lines) == 3000 * 8
+    decoded, failures = decode_log(lines, db)
     # the master's deliberately short setpoint (DLC 5 on 0x031) is the only undecodable frame
     assert len(failures) == 1, failures[:5]
-    assert failures[0][0].endswith(" vcan0 031#" + failures[0][0].split("#")[1])
-    assert len(failures[0][0].split("#")[1]) == 10
+    assert re.search(r" vcan0 031#[0-9A-F]{10}$", failures[0][1]), failures[0]
+    assert "Wrong data size" in failures[0][2]
+    seen = {name.rsplit("_", 1)[0] for _, _, name, _ in decoded}
     assert seen >= {"MODE", "ALPHA", "SETPOINT", "SENSOR", "ACTUATOR", "TELEM_A", "TELEM_B",
                     "HEARTBEAT"}
