@@ -16,9 +16,10 @@ target_include_directories(wb_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/protocol 
 set_target_properties(wb_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 foreach(backend fixed float)
-  add_library(wb_board_${backend} STATIC app/wb_board.c)
+  add_library(wb_board_${backend} STATIC app/wb_board.c app/wb_board_io.c)
   target_link_libraries(wb_board_${backend} PUBLIC ajc_core_${backend} wb_proto)
-  target_include_directories(wb_board_${backend} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+  target_include_directories(wb_board_${backend} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app
+                             ${CMAKE_CURRENT_SOURCE_DIR}/hal)
   target_compile_options(wb_board_${backend} PRIVATE -Wdouble-promotion -Wmissing-prototypes)
 endforeach()
 

@@ -3,6 +3,7 @@
 #   backends_*   property test of each backend against the double reference (100,000 cases)
 #   sea_plant_*  the core closed around an SEA plant: static stiffness and stability
 #   board_*      the board application: state machine, watchdog, every bad-frame class
+#   inproc_hil   the HIL script against four boards in-process on the in-process bus
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
 #   fuzz_*       libFuzzer on the board's frame handler with invariants (short run)
@@ -56,10 +57,19 @@ add_test(NAME cppcheck
                  WB_GEN_DIR=${CMAKE_BINARY_DIR}/gen
                  bash ${WB_ROOT}/tests/static/run_cppcheck.sh)
 
-# The scripted master + plant stand-in of the vcan HIL test (tests/vcan/test_hil_vcan.py).
+# The scripted master + plant stand-in of the HIL tests, on SocketCAN (tests/vcan) and with four
+# boards in-process on the in-process bus (inproc_hil; same script, same frames).
+add_library(hil_script STATIC hil/hil_script.c)
+target_include_directories(hil_script PUBLIC hil)
+target_link_libraries(hil_script PUBLIC wb_proto m)
+target_include_directories(hil_script PUBLIC ${WB_ROOT}/firmware/hal)
 add_executable(hil_master vcan/hil_master.c)
-target_link_libraries(hil_master wb_socketcan m)
+target_link_libraries(hil_master hil_script wb_socketcan)
 set_target_properties(hil_master PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(test_inproc_hil unit/test_inproc_hil.c)
+target_link_libraries(test_inproc_hil hil_script wb_board_float wb_inproc)
+set_target_properties(test_inproc_hil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_test(NAME inproc_hil COMMAND test_inproc_hil)
 
 # The C side of the DBC consistency test (tests/protocol/test_dbc_consistency.py).
 add_executable(proto_vectors protocol/proto_vectors.c)

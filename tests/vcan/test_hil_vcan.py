@@ -77,3 +77,15 @@ def test_candump_log_decodes_with_dbc(hil_run):
     seen = {name.rsplit("_", 1)[0] for _, _, name, _ in decoded}
     assert seen >= {"MODE", "ALPHA", "SETPOINT", "SENSOR", "ACTUATOR", "TELEM_A", "TELEM_B",
                     "HEARTBEAT"}
+
+
+def test_vcan_and_inproc_runs_are_identical(hil_run):
+    """The same script over SocketCAN (processes, kernel) and over the in-process bus (one
+    thread) gives the same run: SAFE ticks, frame counts and the final plant state to 1e-9."""
+    _, _, master = hil_run
+    inproc = subprocess.run([str(BUILD / "bin" / "test_inproc_hil")], capture_output=True,
+                            text=True, timeout=120)
+    assert inproc.returncode == 0, inproc.stdout
+    pick = lambda text: [line for line in text.splitlines() if line.startswith("node ")]
+    assert len(pick(master)) == 8
+    assert pick(inproc.stdout) == pick(master)

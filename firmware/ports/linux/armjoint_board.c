@@ -20,6 +20,7 @@
 #include <time.h>
 
 #include "wb_board.h"
+#include "wb_board_io.h"
 #include "wb_can_gen.h"
 #include "wb_socketcan.h"
 
@@ -179,26 +180,8 @@ int main(int argc, char **argv)
             rc = 1;
             break;
         }
-        wb_can_frame f, a;
-        /* robot bus first, always fully drained before a tick */
-        while (wb_bus_recv(&bus.iface, &f, 0) == 1) {
-            (void)wb_board_rx(&board, &f);
-        }
-        if (r > 0 && (p[1].revents & POLLIN) && wb_bus_recv(&plant.iface, &f, 0) == 1) {
-            while (wb_bus_recv(&bus.iface, &a, 0) == 1) {
-                (void)wb_board_rx(&board, &a);
-            }
+        if (r > 0 && wb_board_service(&board, &bus.iface, &plant.iface) == 1) {
             last_plant = now_s();
-            if (wb_board_plant(&board, &f, &a) == WB_OK) {
-                if (wb_bus_send(&plant.iface, &a) < 0) {
-                    board.tx_errors++;
-                }
-            }
-            while (wb_board_pop_tx(&board, &a)) {
-                if (wb_bus_send(&bus.iface, &a) < 0 && board.tx_errors < 255u) {
-                    board.tx_errors++;
-                }
-            }
         }
         if (idle_exit > 0 && now_s() - last_plant > (double)idle_exit) {
             if (!quiet) {

@@ -1,0 +1,30 @@
+#include "wb_board_io.h"
+
+/* Robot-bus frames first, always fully drained before a tick: a master that waits for its own
+ * frames to loop back before the next sensor frame then gets a deterministic run. */
+static void drain_robot(wb_board *b, wb_bus *robot)
+{
+    wb_can_frame f;
+    for (unsigned i = 0; i < 4096u && wb_bus_recv(robot, &f, 0) == 1; i++) {
+        (void)wb_board_rx(b, &f);
+    }
+}
+
+int wb_board_service(wb_board *b, wb_bus *robot, wb_bus *plant)
+{
+    wb_can_frame f, a;
+    drain_robot(b, robot);
+    if (wb_bus_recv(plant, &f, 0) != 1) {
+        return 0;
+    }
+    drain_robot(b, robot);
+    if (wb_board_plant(b, &f, &a) == WB_OK && wb_bus_send(plant, &a) < 0 && b->tx_errors < 255u) {
+        b->tx_errors++;
+    }
+    while (wb_board_pop_tx(b, &a)) {
+        if (wb_bus_send(robot, &a) < 0 && b->tx_errors < 255u) {
+            b->tx_errors++;
+        }
+    }
+    return 1;
+}

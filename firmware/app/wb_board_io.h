@@ -1,0 +1,17 @@
+/*
+ * wb_board_io.h - one board on two buses: the event handling every host-side board runner
+ * shares (the armjoint-board process on SocketCAN, boards in-process on the in-process bus).
+ */
+#ifndef WB_BOARD_IO_H
+#define WB_BOARD_IO_H
+
+#include "wb_board.h"
+#include "wb_bus.h"
+
+/* Handles everything already received on the robot bus, then at most one plant sensor frame:
+ * one control tick, its actuator frame back on the plant bus, and the board's queued telemetry
+ * and heartbeats out on the robot bus. Never waits. Returns 1 when a tick ran, 0 when no sensor
+ * frame was pending. Transport send errors are counted in b->tx_errors. */
+int wb_board_service(wb_board *b, wb_bus *robot, wb_bus *plant);
+
+#endif
