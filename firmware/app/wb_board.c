@@ -119,10 +119,17 @@ static wb_reject on_mode(wb_board *b, uint8_t cmd)
     wb_state s = b->state;
     switch (cmd) {
     case WB_CMD_REBOOT: {
+        /* the reject counters describe the link, not the boot: they survive a reboot */
         wb_board_config cfg = b->cfg;
-        uint32_t rej = b->rejected;
+        uint32_t rej = b->rejected, by[WB_REJECT_CLASSES];
+        for (unsigned i = 0; i < WB_REJECT_CLASSES; i++) {
+            by[i] = b->rejected_by[i];
+        }
         wb_board_init(b, &cfg);
-        b->rejected = rej; /* the counters describe the link, not the boot */
+        b->rejected = rej;
+        for (unsigned i = 0; i < WB_REJECT_CLASSES; i++) {
+            b->rejected_by[i] = by[i];
+        }
         return WB_OK;
     }
     case WB_CMD_CLEAR_FAULT:

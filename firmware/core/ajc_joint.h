@@ -17,8 +17,8 @@
  * At rest (th_m' = 0) the motor balances the spring, tau_m = tau_s, so the loop gives
  * tau_s = tau_d exactly for any K_t: the static link stiffness is k_q, the series stiffness of
  * the passive spring and the active element, whatever the loop gain. K_t only sets how fast the
- * spring torque follows (with the COMAN drive, K_t = 5 puts the torque-loop poles near 65 rad/s
- * with damping ratio 1.4, above the link mode of sqrt(k_q / I_l) <= 32 rad/s).
+ * spring torque follows (with the COMAN drive, K_t = 5 puts the torque-loop poles near 72 rad/s
+ * with damping ratio 1.3, above the link mode of sqrt(k_q / I_l) <= 32 rad/s).
  * Why this law and not a PD on the motor position (which would realize the same series
  * stiffness): damping belongs on the link, which touches the wall; a motor-side PD damps only
  * the motor, and with COMAN's 25.5 Nms/rad drive damping the link mode would ring (zeta ~ 0.05).

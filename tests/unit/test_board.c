@@ -336,9 +336,15 @@ static void test_reboot_and_bad_config(void)
 {
     wb_board b;
     enabled_board(&b);
-    wb_can_frame f = mode_frame(WB_MODE_ID_BASE + 1, WB_CMD_REBOOT);
+    wb_can_frame f = setpoint_frame(1, 0.1, 10, 0.01, 10);
+    f.data[0] ^= 1u; /* one CRC reject before the reboot */
+    (void)wb_board_rx(&b, &f);
+    f = mode_frame(WB_MODE_ID_BASE + 1, WB_CMD_REBOOT);
     CHECK_EQ_INT(wb_board_rx(&b, &f), WB_OK);
     CHECK_EQ_INT(b.state, WB_STATE_BOOT);
+    /* the link's reject counters survive the reboot */
+    CHECK_EQ_INT(b.rejected, 1);
+    CHECK_EQ_INT(b.rejected_by[WB_REJ_CRC], 1);
     ticks(&b, 1);
     CHECK_EQ_INT(b.state, WB_STATE_DISABLED);
     wb_board_config cfg;
