@@ -25,6 +25,7 @@ endif()
 
 enable_testing()
 add_subdirectory(${WB_ROOT}/firmware ${CMAKE_BINARY_DIR}/firmware)
+add_subdirectory(common)
 add_subdirectory(${WB_ROOT}/tests ${CMAKE_BINARY_DIR}/tests)
 
 # Host-side components, each in its own folder with its own CMakeLists.txt.

@@ -4,6 +4,7 @@
 #   sea_plant_*  the core closed around an SEA plant: static stiffness and stability
 #   board_*      the board application: state machine, watchdog, every bad-frame class
 #   inproc_hil   the HIL script against four boards in-process on the in-process bus
+#   host_*       host C++ (GoogleTest): the CAN master against in-process boards
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
 #   fuzz_*       libFuzzer on the board's frame handler with invariants (short run)
@@ -82,6 +83,12 @@ add_test(NAME fuzz_board_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.sh ${CMAKE_BINARY_DIR}/fuzz
                  ${CMAKE_BINARY_DIR}/gen 20000)
 set_tests_properties(fuzz_board_short PROPERTIES TIMEOUT 600)
+
+# Host C++ tests (GoogleTest).
+find_package(GTest REQUIRED)
+add_executable(test_can_master host/test_can_master.cpp)
+target_link_libraries(test_can_master wb_host_can wb_board_float wb_inproc GTest::gtest_main)
+add_test(NAME host_can_master COMMAND test_can_master)
 
 # Python suites, with the project venv.
 foreach(suite protocol fwtools vcan)

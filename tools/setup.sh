@@ -10,7 +10,7 @@ req="${here}/tools/requirements.txt"
 
 debs=(
   # host build
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config libgtest-dev
   # firmware: Cortex-M cross toolchain and the on-target test machine
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   # vcan guest (kernels without CAN) and CAN tooling

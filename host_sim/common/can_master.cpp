@@ -1,0 +1,151 @@
+#include "can_master.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "can_codec.hpp"
+
+namespace wb {
+
+CanMaster::CanMaster(wb_bus* bus, std::vector<int> nodes, double heartbeat_timeout_s)
+    : bus_(bus), nodes_(std::move(nodes)), hb_timeout_(heartbeat_timeout_s) {
+  for (int n : nodes_) {
+    if (n < 1 || n > 4) throw std::invalid_argument("CanMaster: node " + std::to_string(n));
+  }
+}
+
+void CanMaster::log(const std::string& what) { events_.push_back({now_, what}); }
+
+std::vector<MasterEvent> CanMaster::take_events() {
+  std::vector<MasterEvent> e;
+  e.swap(events_);
+  return e;
+}
+
+void CanMaster::send(const wb_can_frame& f) {
+  if (wb_bus_send(bus_, &f) < 0) {
+    log("send failed for ID " + std::to_string(f.id));
+    return;
+  }
+  ++sent_;
+}
+
+void CanMaster::mode(int node, int cmd) {
+  const wb_frame_type& t = frame_type("MODE");
+  std::array<double, WB_MAX_SIGS> v{};
+  ctr_mode_[node] = static_cast<uint8_t>((ctr_mode_[node] + 1) & 15);
+  v[WB_MODE_MODE_CMD] = cmd;
+  v[WB_MODE_MODE_COUNTER] = ctr_mode_[node];
+  send(encode(t, static_cast<unsigned>(node), v));
+}
+
+void CanMaster::enable(int node) { mode(node, 1); }
+void CanMaster::disable(int node) { mode(node, 0); }
+void CanMaster::hold(int node) { mode(node, 2); }
+void CanMaster::clear_fault(int node) { mode(node, 3); }
+
+bool CanMaster::arm_usable(int group) const { return arm_ok_.at(group); }
+
+bool CanMaster::send_setpoint(int node, const JointSetpoint& sp) {
+  const wb_frame_type& t = frame_type("SETPOINT");
+  std::array<double, WB_MAX_SIGS> v{};
+  v[WB_SETPOINT_SP_Q_D] = sp.q_d;
+  v[WB_SETPOINT_SP_K_QI] = sp.k_qi;
+  v[WB_SETPOINT_SP_C] = sp.c;
+  v[WB_SETPOINT_SP_TAU_CAP] = sp.tau_cap;
+  // encode first: a NaN throws before anything (counter included) changes
+  v[WB_SETPOINT_SP_COUNTER] = (ctr_sp_.at(node) + 1) & 15;
+  wb_can_frame f = encode(t, static_cast<unsigned>(node), v);
+  if (!feed_ || !arm_ok_[group_of(node)]) return false;
+  ctr_sp_[node] = static_cast<uint8_t>(v[WB_SETPOINT_SP_COUNTER]);
+  send(f);
+  return true;
+}
+
+bool CanMaster::send_alpha(int group, double alpha) {
+  const wb_frame_type& t = frame_type("ALPHA");
+  std::array<double, WB_MAX_SIGS> v{};
+  v[WB_ALPHA_AL_ALPHA] = alpha;
+  v[WB_ALPHA_AL_COUNTER] = (ctr_alpha_.at(group) + 1) & 15;
+  wb_can_frame f = encode(t, static_cast<unsigned>(group), v);
+  if (!feed_ || !arm_ok_[group]) return false;
+  ctr_alpha_[group] = static_cast<uint8_t>(v[WB_ALPHA_AL_COUNTER]);
+  send(f);
+  return true;
+}
+
+void CanMaster::poll(double t) {
+  now_ = t;
+  wb_can_frame f;
+  for (int i = 0; i < 100000 && wb_bus_recv(bus_, &f, 0) == 1; ++i) {
+    unsigned n = 0;
+    const wb_frame_type* ft = frame_type_of(f.id, &n);
+    if (!ft || n < 1 || n > 4) continue;  // our own frames or foreign traffic
+    const std::string name = ft->name;
+    if (name != "TELEM_A" && name != "TELEM_B" && name != "HEARTBEAT") continue;
+    Decoded d = decode(*ft, f);
+    if (d.status != WB_OK) {
+      ++decode_errors_;
+      log("undecodable " + name + " from node " + std::to_string(n));
+      continue;
+    }
+    ++received_;
+    JointTelemetry& tl = tel_[n];
+    if (name == "TELEM_A") {
+      tl.t = t;
+      tl.q = d.value[WB_TELEM_A_TA_Q];
+      tl.th_m = d.value[WB_TELEM_A_TA_TH_M];
+      tl.q_dot = d.value[WB_TELEM_A_TA_Q_DOT];
+      tl.tau_s = d.value[WB_TELEM_A_TA_TAU_S];
+      ++tl.count;
+    } else if (name == "TELEM_B") {
+      tl.k_q = d.value[WB_TELEM_B_TB_K_Q];
+      tl.k_qi = d.value[WB_TELEM_B_TB_K_QI];
+      tl.tau_m = d.value[WB_TELEM_B_TB_TAU_M];
+      tl.state = d.raw[WB_TELEM_B_TB_STATE];
+      tl.limits = d.raw[WB_TELEM_B_TB_LIMITS];
+    } else {
+      BoardHealth& h = health_[n];
+      h.last_heartbeat = t;
+      h.state = d.raw[WB_HEARTBEAT_HB_STATE];
+      h.faults = d.raw[WB_HEARTBEAT_HB_FAULTS];
+      if (d.raw[WB_HEARTBEAT_HB_REJECTED] != h.rejected && h.proto_hash >= 0) {
+        log("node " + std::to_string(n) + " rejected " +
+            std::to_string(d.raw[WB_HEARTBEAT_HB_REJECTED] - h.rejected) + " frame(s), last reason " +
+            std::to_string(d.raw[WB_HEARTBEAT_HB_LAST_REJECT]));
+      }
+      h.rejected = d.raw[WB_HEARTBEAT_HB_REJECTED];
+      h.last_reject = d.raw[WB_HEARTBEAT_HB_LAST_REJECT];
+      if (h.proto_hash < 0 && d.raw[WB_HEARTBEAT_HB_PROTO_HASH] != static_cast<int>(WB_PROTO_HASH)) {
+        log("node " + std::to_string(n) + " speaks another protocol (hash " +
+            std::to_string(d.raw[WB_HEARTBEAT_HB_PROTO_HASH]) + ")");
+      }
+      h.proto_hash = d.raw[WB_HEARTBEAT_HB_PROTO_HASH];
+    }
+  }
+  // health, per arm
+  std::array<bool, 2> ok{{true, true}};
+  for (int n : nodes_) {
+    BoardHealth& h = health_[n];
+    bool missing = h.last_heartbeat < 0 ? t > hb_timeout_ : t - h.last_heartbeat > hb_timeout_;
+    if (missing != h.missing) {
+      if (missing || h.last_heartbeat >= 0) {
+        log("node " + std::to_string(n) + (missing ? " missing (no heartbeat)" : " back"));
+      }
+      h.missing = missing;
+    }
+    bool bad = missing || h.state == static_cast<int>(BoardState::Fault) ||
+               h.state == static_cast<int>(BoardState::Safe) || h.proto_hash != static_cast<int>(WB_PROTO_HASH);
+    if (h.last_heartbeat < 0 && t <= hb_timeout_) bad = false;  // still coming up
+    if (bad) ok[group_of(n)] = false;
+  }
+  for (int g = 0; g < 2; ++g) {
+    if (ok[g] != arm_ok_[g]) {
+      log(std::string(g == 0 ? "right" : "left") + " arm " +
+          (ok[g] ? "usable again" : "not usable: setpoints stopped"));
+      arm_ok_[g] = ok[g];
+    }
+  }
+}
+
+}  // namespace wb
