@@ -91,7 +91,7 @@ target_link_libraries(test_can_master wb_host_can wb_board_float wb_inproc GTest
 add_test(NAME host_can_master COMMAND test_can_master)
 
 # Python suites, with the project venv.
-foreach(suite protocol fwtools vcan)
+foreach(suite protocol fwtools vcan trial)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
     add_test(NAME pytest_${suite}
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite})

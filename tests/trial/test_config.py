@@ -1,0 +1,57 @@
+"""The trial configuration: defaults, expansion, and every class of bad input stopped with a
+message naming the field and what is allowed."""
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
+from trial.config import ConfigError, expand, load, theta_threshold, to_toml  # noqa: E402
+import tomllib  # noqa: E402
+
+
+def test_defaults_expand_and_reproduce_the_paper_threshold():
+    cfg = expand({})
+    assert cfg["wall"]["distance_m"] == 0.30
+    assert cfg["push"] == []
+    # eq. 1 with the paper's numbers: theta_th = 0.3672 rad
+    assert theta_threshold(cfg) == pytest.approx(0.3672, abs=5e-4)
+
+
+def test_expanded_config_round_trips_through_toml():
+    cfg = expand({"push": [{"force_n": 80.0, "direction": [2, 0, 0]}],
+                  "wall": {"incline_mu": 0.1}})
+    assert cfg["push"][0]["direction"] == [1.0, 0.0, 0.0]  # normalized
+    again = expand(tomllib.loads(to_toml(cfg)))
+    assert again == cfg
+
+
+@pytest.mark.parametrize("raw, message", [
+    ({"wall": {"distanse_m": 0.3}}, "wall.distanse_m: unknown key"),
+    ({"walls": {}}, "walls: unknown table"),
+    ({"wall": {"distance_m": "far"}}, "wall.distance_m: 'far' is not a number; expected a float in [0.05, 2.0]"),
+    ({"wall": {"distance_m": 5.0}}, "wall.distance_m: 5.0 is out of range; expected a float in [0.05, 2.0]"),
+    ({"trial": {"seed": 1.5}}, "trial.seed: 1.5 is not an integer"),
+    ({"trial": {"transport": "usb"}}, "trial.transport: 'usb' is not allowed; expected one of 'auto', 'vcan', 'inproc'"),
+    ({"arms": {"enabled": 1}}, "arms.enabled: 1 is not true/false"),
+    ({"push": [{}, {"force_n": -3}]}, "push[1].force_n: -3 is out of range"),
+    ({"push": [{"direction": [0, 0, 0]}]}, "push[0].direction: [0, 0, 0] has no direction"),
+    ({"push": [{"start_s": 9.0}]}, "push[0].start_s: 9.0 is after the end of the trial"),
+    ({"stiffness": {"kcd": [[1, 2], [3, 4]]}}, "stiffness.kcd: not symmetric"),
+    ({"stiffness": {"kcd": [[1, 0], [0, -4]]}}, "stiffness.kcd: not positive definite"),
+    ({"wall": {"friction": math.nan}}, "wall.friction: nan is not finite"),
+])
+def test_bad_input_names_the_field(raw, message):
+    with pytest.raises(ConfigError) as e:
+        expand(raw)
+    assert message in str(e.value)
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(ConfigError, match="no such file"):
+        load(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[wall\ndistance_m = 0.3\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load(bad)

@@ -1,0 +1,1 @@
+"""Trial tooling: configuration, runner and analysis of wall-push trials."""

@@ -1,0 +1,225 @@
+"""The trial configuration: one TOML file defines a run.
+
+The schema below is the single list of every key, its type, default, allowed range and meaning.
+`load(path)` reads a file, checks it completely before anything starts (an unknown key, a wrong
+type, a value out of range, a missing file: a ConfigError naming the field and what is allowed),
+and returns the fully expanded configuration (every default filled in), which the runner writes
+into the trial's log so that a log alone says what was run.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration problem; the message names the field (e.g. `push[1].force_n`)."""
+
+
+@dataclass(frozen=True)
+class Field:
+    kind: str  # "float", "int", "bool", "str", "vec3", "mat2"
+    default: Any
+    doc: str
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple | None = None
+
+    def describe(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.lo is not None or self.hi is not None:
+            return f"a {self.kind} in [{self.lo}, {self.hi}]"
+        return f"a {self.kind}"
+
+
+F = Field
+# Tables with their fields. `push` is an array of tables (several pushes per trial).
+SCHEMA: dict[str, dict[str, Field]] = {
+    "trial": {
+        "name": F("str", "trial", "name of the trial (also the default folder name)"),
+        "duration_s": F("float", 6.0, "simulated duration", 0.1, 120.0),
+        "seed": F("int", 1, "seed of every random choice (sensor noise, PSO)", 0, 2**31 - 1),
+        "transport": F("str", "auto", "CAN transport: vcan (QEMU guest where the kernel has no "
+                       "CAN), inproc (in-process bus), auto (vcan natively if available, else "
+                       "inproc)", choices=("auto", "vcan", "inproc")),
+        "backend": F("str", "float", "numeric backend of the board processes",
+                     choices=("float", "fixed")),
+    },
+    "wall": {
+        "distance_m": F("float", 0.30, "L: wall distance from the shoulder axis, horizontal",
+                        0.05, 2.0),
+        "incline_mu": F("float", 0.0, "mu of the wall line x = mu z + rho", -1.0, 1.0),
+        "friction": F("float", 0.8, "Coulomb friction of the wall contact", 0.0, 2.0),
+        "present": F("bool", True, "false: no wall at all"),
+    },
+    "push": {
+        "start_s": F("float", 0.5, "start time", 0.0, 120.0),
+        "duration_s": F("float", 0.2, "duration", 0.001, 10.0),
+        "force_n": F("float", 60.0, "magnitude of the force", 0.0, 2000.0),
+        "direction": F("vec3", [1.0, 0.0, 0.0], "direction in the world frame (normalized)"),
+        "point": F("str", "both_shoulders", "application point",
+                   choices=("both_shoulders", "left_shoulder", "right_shoulder", "trunk")),
+    },
+    "trigger": {
+        "x_star_m": F("float", 0.15, "x*: distance from the wall at which the arms move (eq. 1)",
+                      0.0, 1.0),
+        "com_height_m": F("float", 0.39, "h: CoM height of eq. 1", 0.1, 1.5),
+        "debounce_s": F("float", 0.01, "the pitch must exceed theta_th this long", 0.0, 0.5),
+    },
+    "stiffness": {
+        "kcd": F("mat2", [[2000.0, 0.0], [0.0, 10000.0]],
+                 "desired Cartesian stiffness K_Cd [N/m] in the arm's (x, z) frame"),
+        "k_qf": F("float", 120.0, "passive spring stiffness", 1.0, 2000.0),
+        "k_qi_max": F("float", 120.0, "K_qimax", 1.0, 1000.0),
+        "k_qi_min": F("float", 1.0, "small positive lower bound of K_qi (eq. 18)", 0.01, 100.0),
+        "damping_c": F("float", 0.03, "damping constant c: d = c k_q", 0.0, 0.12),
+        "method": F("str", "default", "optimization method", choices=("default", "paper")),
+    },
+    "alpha": {
+        "min": F("float", 0.3, "alpha_min", 0.05, 1.0),
+        "rate_hz": F("float", 200.0, "alpha update rate", 200.0, 1000.0),
+    },
+    "arms": {
+        "enabled": F("bool", True, "false: stabilizer-only control, arms stay down"),
+    },
+    "sim": {
+        "step_s": F("float", 0.001, "ODE step (fixed)", 0.0001, 0.002),
+        "state_rate_hz": F("float", 500.0, "LCM state publishing rate", 10.0, 1000.0),
+    },
+}
+ARRAY_TABLES = {"push"}
+
+
+def _check_value(where: str, f: Field, v: Any) -> Any:
+    def bad(msg: str) -> ConfigError:
+        return ConfigError(f"{where}: {msg}; expected {f.describe()}")
+
+    if f.kind == "bool":
+        if not isinstance(v, bool):
+            raise bad(f"{v!r} is not true/false")
+        return v
+    if f.kind == "str":
+        if not isinstance(v, str):
+            raise bad(f"{v!r} is not a string")
+        if f.choices and v not in f.choices:
+            raise bad(f"{v!r} is not allowed")
+        return v
+    if f.kind in ("float", "int"):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise bad(f"{v!r} is not a number")
+        if f.kind == "int" and not isinstance(v, int):
+            raise bad(f"{v!r} is not an integer")
+        if isinstance(v, float) and not math.isfinite(v):
+            raise bad(f"{v!r} is not finite")
+        if (f.lo is not None and v < f.lo) or (f.hi is not None and v > f.hi):
+            raise bad(f"{v!r} is out of range")
+        return float(v) if f.kind == "float" else int(v)
+    if f.kind == "vec3":
+        if (not isinstance(v, list) or len(v) != 3 or
+                any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v)):
+            raise ConfigError(f"{where}: {v!r} is not a list of 3 numbers")
+        n = math.sqrt(sum(x * x for x in v))
+        if not math.isfinite(n) or n < 1e-9:
+            raise ConfigError(f"{where}: {v!r} has no direction (zero length)")
+        return [x / n for x in v]
+    if f.kind == "mat2":
+        ok = (isinstance(v, list) and len(v) == 2 and
+              all(isinstance(r, list) and len(r) == 2 and
+                  all(not isinstance(x, bool) and isinstance(x, (int, float)) for x in r)
+                  for r in v))
+        if not ok:
+            raise ConfigError(f"{where}: {v!r} is not a 2x2 matrix [[a, b], [c, d]]")
+        (a, b), (c, d) = v
+        if abs(b - c) > 1e-9 * max(1.0, abs(b), abs(c)):
+            raise ConfigError(f"{where}: not symmetric ({b} != {c}): a stiffness matrix is")
+        if not (a > 0 and a * d - b * c > 0):
+            raise ConfigError(f"{where}: not positive definite")
+        return [[float(a), float(b)], [float(c), float(d)]]
+    raise AssertionError(f.kind)
+
+
+def _check_table(where: str, table: Any, fields: dict[str, Field]) -> dict:
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: expected a table, got {table!r}")
+    for key in table:
+        if key not in fields:
+            raise ConfigError(f"{where}.{key}: unknown key; known keys: {', '.join(fields)}")
+    return {k: (_check_value(f"{where}.{k}", f, table[k]) if k in table else
+                copy.deepcopy(f.default)) for k, f in fields.items()}
+
+
+def expand(raw: dict) -> dict:
+    """Checks a parsed configuration and returns it with every default filled in."""
+    for key in raw:
+        if key not in SCHEMA:
+            raise ConfigError(f"{key}: unknown table; known tables: {', '.join(SCHEMA)}")
+    out: dict[str, Any] = {}
+    for name, fields in SCHEMA.items():
+        if name in ARRAY_TABLES:
+            items = raw.get(name, [])
+            if isinstance(items, dict):
+                items = [items]
+            if not isinstance(items, list):
+                raise ConfigError(f"{name}: expected [[{name}]] tables")
+            out[name] = [_check_table(f"{name}[{i}]", t, fields) for i, t in enumerate(items)]
+        else:
+            out[name] = _check_table(name, raw.get(name, {}), fields)
+    for i, p in enumerate(out["push"]):
+        if p["start_s"] >= out["trial"]["duration_s"]:
+            raise ConfigError(f"push[{i}].start_s: {p['start_s']} is after the end of the trial "
+                              f"(trial.duration_s = {out['trial']['duration_s']})")
+    if out["stiffness"]["k_qi_min"] >= out["stiffness"]["k_qi_max"]:
+        raise ConfigError("stiffness.k_qi_min: must be below stiffness.k_qi_max "
+                          f"({out['stiffness']['k_qi_max']})")
+    return out
+
+
+def load(path: str | Path) -> dict:
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: no such file") from None
+    except OSError as e:
+        raise ConfigError(f"{p}: {e.strerror}") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{p}: not valid TOML: {e}") from None
+    return expand(raw)
+
+
+def theta_threshold(cfg: dict) -> float:
+    """Eq. 1: theta_th = atan((L - x*) / h)."""
+    t = cfg["trigger"]
+    return math.atan((cfg["wall"]["distance_m"] - t["x_star_m"]) / t["com_height_m"])
+
+
+def to_toml(cfg: dict) -> str:
+    """The expanded configuration as TOML (written into every trial folder)."""
+    def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return repr(v)
+
+    lines = []
+    for name in SCHEMA:
+        if name in ARRAY_TABLES:
+            for item in cfg[name]:
+                lines.append(f"[[{name}]]")
+                lines += [f"{k} = {val(v)}" for k, v in item.items()]
+                lines.append("")
+        else:
+            lines.append(f"[{name}]")
+            lines += [f"{k} = {val(v)}" for k, v in cfg[name].items()]
+            lines.append("")
+    return "\n".join(lines)
