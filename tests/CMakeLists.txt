@@ -4,7 +4,7 @@
 #   sea_plant_*  the core closed around an SEA plant: static stiffness and stability
 #   board_*      the board application: state machine, watchdog, every bad-frame class
 #   inproc_hil   the HIL script against four boards in-process on the in-process bus
-#   host_*       host C++ (GoogleTest): the CAN master against in-process boards
+#   host_*       host C++ (GoogleTest): the CAN master and the plant link, in-process boards
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
 #   fuzz_*       libFuzzer on the board's frame handler with invariants (short run)
@@ -89,6 +89,9 @@ find_package(GTest REQUIRED)
 add_executable(test_can_master host/test_can_master.cpp)
 target_link_libraries(test_can_master wb_host_can wb_board_float wb_inproc GTest::gtest_main)
 add_test(NAME host_can_master COMMAND test_can_master)
+add_executable(test_plant_link host/test_plant_link.cpp)
+target_link_libraries(test_plant_link wb_host_can GTest::gtest_main)
+add_test(NAME host_plant_link COMMAND test_plant_link)
 
 # Python suites, with the project venv.
 foreach(suite protocol fwtools vcan trial)
