@@ -1,0 +1,47 @@
+# ODE simulation of COMAN (host_sim/sim/README.md):
+#   wb_sim      the library: URDF model, ODE bodies/joints/contacts, SEA emulation, stabilizer,
+#               pushes, fall criterion, LCM state publisher
+#   sim-bench   sim seconds per wall second of a 5 s push trial, JSON
+# Tests (ctest, tests/sim): sim_model, sim_freefall, sim_sea, sim_stand, sim_push, sim_lcm.
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+if(NOT TARGET wb_lcmtypes_cpp)
+  add_subdirectory(${WB_ROOT}/lcmtypes ${CMAKE_BINARY_DIR}/lcmtypes)
+endif()
+
+add_library(wb_sim STATIC
+  src/config.cpp
+  src/contact.cpp
+  src/fall.cpp
+  src/ode_robot.cpp
+  src/push.cpp
+  src/robot_shapes.cpp
+  src/sea.cpp
+  src/simulator.cpp
+  src/stabilizer.cpp
+  src/state_publisher.cpp
+  src/urdf_model.cpp)
+target_include_directories(wb_sim PUBLIC include)
+target_link_libraries(wb_sim PUBLIC Eigen3::Eigen PkgConfig::ODE PkgConfig::URDFDOM wb_lcmtypes_cpp)
+target_compile_definitions(wb_sim PRIVATE
+  WB_SIM_DEFAULT_MODEL="${WB_ROOT}/host_sim/models/coman/coman_2013-11-07_63aa576.urdf")
+
+add_executable(sim-bench bench/sim_bench.cpp)
+target_link_libraries(sim-bench wb_sim)
+set_target_properties(sim-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Tests live in tests/sim (owned here, registered here: tests/CMakeLists.txt is the lead's).
+set(WB_SIM_TESTS ${WB_ROOT}/tests/sim)
+foreach(t model freefall sea stand push lcm)
+  add_executable(test_sim_${t} ${WB_SIM_TESTS}/test_sim_${t}.cpp)
+  target_include_directories(test_sim_${t} PRIVATE ${WB_SIM_TESTS})
+  target_link_libraries(test_sim_${t} wb_sim)
+  add_test(NAME sim_${t} COMMAND test_sim_${t})
+  set_tests_properties(sim_${t} PROPERTIES TIMEOUT 120 LABELS sim)
+endforeach()
+target_link_libraries(test_sim_lcm wb_lcmtypes_c)
+target_compile_definitions(test_sim_model PRIVATE
+  WB_SIM_TEST_MODEL="${WB_ROOT}/host_sim/models/coman/coman_2013-11-07_63aa576.urdf")

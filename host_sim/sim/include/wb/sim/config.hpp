@@ -1,0 +1,122 @@
+// config.hpp - the scenario of one simulated trial: a plain struct with defaults.
+//
+// One ScenarioConfig defines a run completely (architecture principle "a trial is one config
+// file"); describe() expands it to text for the trial log. A TOML loader will fill the same
+// struct later. Sources of the numbers are given next to each one; "design" marks a choice of
+// ours that no source fixes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace wb::sim {
+
+// Where a push is applied (the paper pushes both shoulders, then one shoulder).
+enum class PushPoint { BothShoulders, RightShoulder, LeftShoulder, Trunk };
+
+// A force profile: constant force `magnitude * direction` (world frame, direction normalised
+// at use) for `duration` seconds from `start`; `ramp` seconds of linear rise and fall (0 = a
+// rectangular pulse) keep the pulse band-limited when wanted.
+struct PushConfig {
+    double start = 1.0;                              // [s] sim time
+    double duration = 0.1;                           // [s]
+    double magnitude = 20.0;                         // [N]
+    std::array<double, 3> direction = {1, 0, 0};     // world; +x = toward the wall
+    double ramp = 0.0;                               // [s]
+    PushPoint point = PushPoint::BothShoulders;
+};
+
+// The wall: the line x = mu z + rho in the sagittal frame of the shoulder pitch axis at the
+// initial posture (x forward, z up), as in eq. 14 of the paper; rho = distance, mu = incline.
+struct WallConfig {
+    bool enabled = true;
+    double distance = 0.3;   // rho = L [m]: paper "L ~= 0.3 m"
+    double incline = 0.0;    // mu [-]: 0 = vertical wall
+    double friction = 0.8;   // Coulomb coefficient hand/trunk-wall (design)
+};
+
+// Contact model: every contact point is a spring-damper normal to the surface, realised
+// implicitly by ODE through ERP/CFM (see contact.hpp). Per contact point.
+struct ContactConfig {
+    double stiffness = 1.0e5;     // [N/m] per point: 8 foot points carry 278 N with 0.35 mm sink
+    double damping = 1.0e3;       // [Ns/m] per point: ~0.5 critical for the 28 kg body on 8 points
+    double floor_friction = 0.8;  // (task brief)
+    int max_points = 4;           // per geom pair: the 4 corners of a flat sole
+};
+
+// Series-elastic arm drive (models/coman/README.md, "Series-elastic actuator data"; the limits
+// are the URDF's, marked "fake" there; no public source gives the real ones).
+struct SeaConfig {
+    double motor_inertia = 0.1387;    // [kg m^2] reflected through the 100:1 drive
+    double drive_damping = 25.5;      // [Nms/rad] reflected
+    double spring_stiffness = 120.0;  // [Nm/rad] passive spring k_qf (paper K_qf = 120)
+    double spring_damping = 0.198;    // [Nms/rad]
+    double torque_limit = 50.0;       // [Nm] motor torque command bound (URDF effort)
+    double speed_limit = 4.0;         // [rad/s] motor speed at the output (URDF velocity)
+    int32_t link_counts_per_rev = 1 << 18;          // absolute link encoder (firmware default)
+    int32_t motor_counts_per_rev = (1 << 14) * 100; // 14-bit motor encoder x 100:1
+    int32_t link_offset = 0;          // counts at q = 0
+    int32_t motor_offset = 0;         // counts at th_m = 0
+};
+
+// Position servos of the non-SEA joints (legs, waist, shoulder roll/yaw), as implicit PD.
+struct ServoConfig {
+    // Leg/waist: the COMAN leg joints are SEAs of 395.46 Nm/rad driven in position (README);
+    // at the link the position-controlled drive looks like that spring in series with a stiff
+    // servo, so the link stiffness is the spring's.
+    double leg_stiffness = 395.46;    // [Nm/rad]
+    double leg_damping = 20.0;        // [Nms/rad] design: the position loop's damping seen
+                                      // through the spring; settles the ~1.4 Hz sway in ~0.5 s
+    double arm_hold_stiffness = 200.0;  // [Nm/rad] shoulder roll/yaw hold (design)
+    double arm_hold_damping = 2.0;      // [Nms/rad]
+    double stop_stiffness = 2000.0;   // [Nm/rad] joint end stops (design: ~1 deg under 35 Nm)
+    double stop_damping = 5.0;        // [Nms/rad]
+    bool urdf_damping = true;         // add the URDF's joint damping (0.3 Nms/rad) as viscous
+};
+
+// Lower-body stabilizer (stabilizer.hpp, README "Lower-body stabilizer").
+struct StabilizerConfig {
+    bool enabled = true;
+    double filter_hz = 8.0;           // IMU low-pass corner [Hz]
+    // Ankle offset per rad (and rad/s) of shank lean / pelvis roll. kp = 0: the servo spring
+    // already restores; a proportional term made the rebound after a 12 Ns push overshoot
+    // past the heel (measured: Ka = 0.6 falls backward, Ka = 0 recovers).
+    double ankle_kp = 0.0;            // [rad/rad]
+    double ankle_kd = 0.3;            // [rad/(rad/s)]
+    double hip_kp = 0.3;              // [rad/rad] hip offset: trunk upright
+    double hip_kd = 0.06;             // [rad/(rad/s)] slows the trunk attitude change
+    double max_offset = 0.12;         // [rad] bound of every stabilizer offset (authority)
+    bool height_hold = true;          // knee/hip IK keeping the hip height (horizontal CoM)
+};
+
+// Initial posture [rad], URDF sign convention (README "Sign conventions").
+struct PostureConfig {
+    double hip_pitch = -0.45, knee = 0.9, ankle_pitch = -0.45;   // models/coman/README.md
+    double shoulder_pitch = 0.0, shoulder_roll = 0.0, shoulder_yaw = 0.0;
+    double elbow = -0.1;   // off the elbow's 0-rad end stop so the stop is not loaded at rest
+};
+
+struct ScenarioConfig {
+    std::string model_path;        // empty = the packaged 2013 URDF (WB_SIM_DEFAULT_MODEL)
+    double step = 0.001;           // [s] fixed ODE step (1 kHz, the board period)
+    double duration = 5.0;         // [s] trial length (used by runners, not by Simulator)
+    double gravity = 9.81;         // [m/s^2]
+    uint64_t seed = 1;             // reserved: nothing in this milestone is random
+    bool fixed_base = false;       // weld the pelvis to the world (tests, arm-only runs)
+    double publish_rate = 500.0;   // [Hz] StatePublisher default
+    WallConfig wall;
+    ContactConfig contact;
+    SeaConfig sea;
+    ServoConfig servo;
+    StabilizerConfig stabilizer;
+    PostureConfig posture;
+    std::vector<PushConfig> pushes;
+};
+
+// The fully expanded config as TOML-like `key = value` text (written into the trial log).
+std::string describe(const ScenarioConfig& c);
+const char* to_string(PushPoint p);
+
+}  // namespace wb::sim

@@ -1,0 +1,100 @@
+// contact.hpp - environment (floor, wall), the robot's primitive collision shapes, and contact
+// generation with force read-back.
+//
+// Contacts: each contact point is a soft constraint with ERP/CFM computed from the physical
+// stiffness and damping of ContactConfig and the step (implicit_drive.hpp: erp_cfm), never
+// hand-tuned; friction is Coulomb with the pyramid scaled by the normal force (dContactApprox1).
+// Forces are read back through dJointFeedback structs in storage owned here, sized once, so the
+// pointers ODE keeps stay valid through dWorldStep.
+//
+// Self-collision is off entirely: only robot-vs-environment pairs are tested. The stance
+// posture and the sagittal pushes of the paper do not bring links into contact with each other;
+// leaving it out removes a class of spurious contacts at the joints (documented in README).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <ode/ode.h>
+#include <string>
+#include <vector>
+
+#include "wb/sim/config.hpp"
+
+namespace wb::sim {
+
+// Which part of the robot a shape belongs to, for force bookkeeping and the fall criterion.
+enum class Part { RightFoot, LeftFoot, RightHand, LeftHand, Trunk, Arm };
+constexpr int kNumParts = 6;
+enum class Surface { Floor, Wall };
+
+struct Shape {
+    std::string name;
+    Part part;
+    dGeomID geom;
+};
+
+// Net contact force on each part from each surface, world frame, on the robot [N].
+struct ContactForces {
+    std::array<Eigen::Vector3d, kNumParts> floor, wall;
+    std::array<int, kNumParts> floor_points{}, wall_points{};
+    ContactForces() {
+        floor.fill(Eigen::Vector3d::Zero());
+        wall.fill(Eigen::Vector3d::Zero());
+    }
+};
+
+// The wall plane in world coordinates for the wall line x = mu z + rho of the shoulder's
+// sagittal frame, shoulder pitch axis at `shoulder` (world) at the initial posture:
+// points p with (p.x - shoulder.x) - mu (p.z - shoulder.z) - rho = 0. Unit normal pointing back
+// toward the robot (ODE keeps bodies on the normal's side): n = (-1, 0, mu) / sqrt(1 + mu^2).
+struct WallPlane {
+    Eigen::Vector3d normal;  // unit, toward the robot
+    double offset;           // n . p = offset on the plane
+};
+WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& shoulder);
+
+class ContactModel {
+public:
+    ContactModel(dWorldID world, const ContactConfig& contact, const WallConfig& wall,
+                 const Eigen::Vector3d& shoulder, double step);
+    ~ContactModel();
+    ContactModel(const ContactModel&) = delete;
+    ContactModel& operator=(const ContactModel&) = delete;
+
+    // Shapes: box (sx, sy, sz) / capsule (radius, cylinder length along the link z) / sphere,
+    // centred at `pos` in the link frame of a body whose COM is `com` (ODE body origin).
+    void add_box(const std::string& name, Part part, dBodyID body, const Eigen::Vector3d& com,
+                 const Eigen::Vector3d& pos, const Eigen::Vector3d& size);
+    void add_capsule(const std::string& name, Part part, dBodyID body,
+                     const Eigen::Vector3d& com, const Eigen::Vector3d& pos, double radius,
+                     double length);
+    void add_sphere(const std::string& name, Part part, dBodyID body,
+                    const Eigen::Vector3d& com, const Eigen::Vector3d& pos, double radius);
+
+    void collide();                 // before dWorldStep: creates this step's contact joints
+    ContactForces forces() const;   // after dWorldStep: from the feedback storage
+    const std::vector<Shape>& shapes() const { return shapes_; }
+    const WallPlane& wall() const { return wall_; }
+
+private:
+    void add(const std::string& name, Part part, dGeomID g, dBodyID body,
+             const Eigen::Vector3d& com, const Eigen::Vector3d& pos);
+
+    struct Record {
+        Part part;
+        Surface surface;
+    };
+    dWorldID world_;
+    dJointGroupID group_;
+    dGeomID floor_ = nullptr, wall_geom_ = nullptr;
+    WallPlane wall_;
+    dSurfaceParameters floor_surface_{}, wall_surface_{};
+    int max_points_;
+    std::vector<Shape> shapes_;
+    std::vector<dJointFeedback> feedback_;  // capacity fixed at construction
+    std::vector<Record> records_;
+    std::vector<dContactGeom> scratch_;     // dCollide output, reused every step
+    size_t used_ = 0;
+};
+
+}  // namespace wb::sim

@@ -1,0 +1,68 @@
+// ode_robot.hpp - a RobotModel as ODE bodies and joints.
+//
+// Bodies: ODE puts a body's origin at its centre of mass, so each ODE body frame is the URDF
+// link frame translated to the COM (axes = link axes); the inertia tensor is the URDF one
+// rotated into link axes (RobotModel does that) and set with c = 0. Link poses are recovered as
+// T_link = T_body * translate(-com).
+//
+// Joints: per revolute joint one hinge (kinematics + end stops as soft ERP/CFM rows) and one
+// one-axis user AMotor (the drive: implicit PD, or the SEA spring). The hinge is attached as
+// (child, parent): ODE measures the hinge angle and applies positive motor force to body 1, so
+// this order makes the ODE angle, rate and torque the URDF's (child about +axis w.r.t. parent).
+// The drive is a separate joint because ODE merges a hinge's own motor with its limit row at a
+// stop ("fudge factor"), and the elbow rests near its 0-rad stop.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <ode/ode.h>
+#include <vector>
+
+#include "wb/sim/config.hpp"
+#include "wb/sim/urdf_model.hpp"
+
+namespace wb::sim {
+
+class OdeRobot {
+public:
+    // Builds the robot in `world` at joint angles q0 with the root (pelvis) link at `root`.
+    OdeRobot(dWorldID world, const RobotModel& model, const std::vector<double>& q0,
+             const Eigen::Isometry3d& root, const ServoConfig& servo, double step);
+    ~OdeRobot();
+    OdeRobot(const OdeRobot&) = delete;
+    OdeRobot& operator=(const OdeRobot&) = delete;
+
+    const RobotModel& model() const { return model_; }
+    int num_joints() const { return static_cast<int>(hinges_.size()); }
+    dBodyID body(int i) const { return bodies_[i]; }
+    dJointID hinge(int j) const { return hinges_[j]; }
+
+    // Joint angle, continuous (unwrapped across ODE's +-pi), and rate; updated by sync().
+    double q(int j) const { return q_[j]; }
+    double qd(int j) const { return qd_[j]; }
+    void sync();  // call after every world step
+
+    // Drive row of joint j: implicit spring-damper (implicit_drive.hpp), force bounded by fmax.
+    void set_drive(int j, double vel, double cfm, double fmax);
+    void release_drive(int j);  // no drive force
+    double drive_torque(int j) const;  // torque the drive applied in the last step (URDF sign)
+    // Locks joint j at its current angle with a fixed joint (tests: "link blocked").
+    void block(int j);
+
+    Eigen::Isometry3d link_pose(int body) const;
+    Eigen::Vector3d point(int body, const Eigen::Vector3d& in_link) const;  // world
+    Eigen::Vector3d com() const;  // whole-body centre of mass, world
+    Eigen::Vector3d com_velocity() const;
+    Eigen::Vector3d joint_axis(int j) const;  // world
+    Eigen::Vector3d joint_anchor(int j) const;
+
+private:
+    const RobotModel& model_;
+    dJointGroupID fixed_group_;
+    std::vector<dBodyID> bodies_;
+    std::vector<dJointID> hinges_, drives_;
+    std::vector<dJointFeedback> drive_feedback_;  // sized once: ODE keeps the pointers
+    std::vector<double> q_, qd_;
+    std::vector<dJointID> blocks_;
+};
+
+}  // namespace wb::sim

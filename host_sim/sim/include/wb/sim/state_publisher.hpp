@@ -1,0 +1,49 @@
+// state_publisher.hpp - the simulation's LCM output: state at a fixed sim-time rate, push
+// events as they happen, the trial config once. Every message carries sim time (utime) and a
+// per-channel sequence number (analysis reports gaps from it).
+#pragma once
+
+#include <cstdint>
+#include <lcm/lcm-cpp.hpp>
+#include <string>
+
+#include "wb/sim/simulator.hpp"
+
+namespace wallbrace {
+class robot_state_t;
+}
+
+namespace wb::sim {
+
+struct Channels {
+    std::string state = "WB_STATE";
+    std::string push = "WB_PUSH";
+    std::string config = "WB_CONFIG";
+};
+
+// The state message of a simulator's current step (exposed for tests and logging tools).
+wallbrace::robot_state_t make_state_message(const Simulator& sim, int64_t seq);
+
+class StatePublisher {
+public:
+    // rate_hz: state messages per simulated second (default: the config's publish_rate).
+    StatePublisher(lcm::LCM& lcm, double rate_hz, Channels ch = {});
+
+    void publish_config(const Simulator& sim);
+    // After each Simulator::step (and once before the first, for the t = 0 state): publishes
+    // the push events of the step and, when sim time reached the next tick, the state.
+    // Returns true when a state message went out.
+    bool on_step(const Simulator& sim);
+
+    int64_t state_count() const { return state_seq_; }
+    int64_t push_count() const { return push_seq_; }
+
+private:
+    lcm::LCM& lcm_;
+    Channels ch_;
+    int64_t period_us_;
+    int64_t next_us_ = 0;
+    int64_t state_seq_ = 0, push_seq_ = 0, config_seq_ = 0;
+};
+
+}  // namespace wb::sim

@@ -1,0 +1,283 @@
+// simulator.cpp - one step: drives (stabilizer, holds, SEA springs), pushes, contacts, ODE.
+#include "wb/sim/simulator.hpp"
+
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "wb/sim/implicit_drive.hpp"
+#include "wb/sim/ode_robot.hpp"
+#include "wb/sim/push.hpp"
+#include "wb/sim/robot_shapes.hpp"
+#include "wb/sim/sea.hpp"
+#include "wb/sim/urdf_model.hpp"
+
+#ifndef WB_SIM_DEFAULT_MODEL
+#error "WB_SIM_DEFAULT_MODEL must name the packaged URDF"
+#endif
+
+namespace wb::sim {
+
+namespace {
+
+constexpr const char* kNodeJoint[kNumNodes] = {"RShSag", "RElbj", "LShSag", "LElbj"};
+
+// ODE's global state: initialised once per process and left up (dCloseODE at exit would race
+// with any Simulator still alive in a static).
+void init_ode_once() {
+    static std::once_flag f;
+    std::call_once(f, [] { dInitODE2(0); });
+}
+
+std::vector<double> initial_posture(const RobotModel& m, const PostureConfig& p) {
+    std::vector<double> q(m.joints().size(), 0.0);
+    auto set = [&](const char* name, double v) {
+        const int j = m.joint_index(name);
+        if (j < 0) throw std::runtime_error(std::string("posture: no joint ") + name);
+        q[j] = v;
+    };
+    for (const char* s : {"R", "L"}) {
+        const std::string side(s);
+        set((side + "HipSag").c_str(), p.hip_pitch);
+        set((side + "KneeSag").c_str(), p.knee);
+        set((side + "AnkSag").c_str(), p.ankle_pitch);
+        set((side + "ShSag").c_str(), p.shoulder_pitch);
+        set((side + "ShYaw").c_str(), p.shoulder_yaw);
+        set((side + "Elbj").c_str(), p.elbow);
+    }
+    // Shoulder roll mirrors: the right arm's abduction is negative (limits -2.09..0.31).
+    set("RShLat", -p.shoulder_roll);
+    set("LShLat", p.shoulder_roll);
+    return q;
+}
+
+}  // namespace
+
+const char* node_joint_name(int node) {
+    return node >= 1 && node <= kNumNodes ? kNodeJoint[node - 1] : nullptr;
+}
+
+struct Simulator::Impl {
+    ScenarioConfig cfg;
+    RobotModel model;
+    std::vector<std::string> names;
+    std::vector<double> q0;
+    dWorldID world = nullptr;
+    std::unique_ptr<OdeRobot> robot;
+    std::unique_ptr<ContactModel> contacts;
+    std::unique_ptr<Stabilizer> stab;
+    std::vector<SeaActuator> sea;
+    std::array<int, kNumNodes> node_joint{};
+    std::vector<int> hold_joints;   // shoulder roll/yaw
+    int waist = -1, torso = -1;
+    dJointID base_fix = nullptr;
+    Eigen::Vector3d shoulder0;
+    std::array<int, 2> shoulder_joint{};
+    Frame wrist[2];
+    ContactForces forces;
+    FallDetector fall;
+    std::vector<PushEvent> events;
+    uint64_t n = 0;
+
+    double t() const { return static_cast<double>(n) * cfg.step; }
+    ImuReading imu() const;
+    void drive_joints();
+    void apply_pushes();
+};
+
+ImuReading Simulator::Impl::imu() const {
+    ImuReading r;
+    dBodyID b = robot->body(waist);
+    const Eigen::Isometry3d pose = robot->link_pose(waist);
+    r.attitude = Eigen::Quaterniond(pose.linear());
+    const dReal* w = dBodyGetAngularVel(b);
+    r.gyro = pose.linear().transpose() * Eigen::Vector3d(w[0], w[1], w[2]);
+    return r;
+}
+
+void Simulator::Impl::drive_joints() {
+    const double h = cfg.step;
+    const auto& js = model.joints();
+    auto damping = [&](int j) { return cfg.servo.urdf_damping ? js[j].damping : 0.0; };
+    auto servo = [&](int j, double target, double kp, double kd) {
+        const MotorRow r = implicit_spring_row(kp, kd, damping(j), target, 0.0, robot->q(j), h);
+        robot->set_drive(j, r.vel, r.cfm, js[j].effort > 0 ? js[j].effort : dInfinity);
+    };
+    std::vector<double> qv(js.size()), qdv(js.size());
+    for (size_t j = 0; j < js.size(); ++j) {
+        qv[j] = robot->q(static_cast<int>(j));
+        qdv[j] = robot->qd(static_cast<int>(j));
+    }
+    stab->update(imu(), qv, qdv);
+    for (size_t i = 0; i < stab->joints().size(); ++i)
+        servo(stab->joints()[i], stab->setpoints()[i], cfg.servo.leg_stiffness,
+              cfg.servo.leg_damping);
+    for (int j : hold_joints)
+        servo(j, q0[j], cfg.servo.arm_hold_stiffness, cfg.servo.arm_hold_damping);
+    for (int k = 0; k < kNumNodes; ++k) {
+        const int j = node_joint[k];
+        const MotorRow r = sea[k].advance(qv[j], qdv[j], h, damping(j));
+        // The spring is a spring: no force bound on its row.
+        robot->set_drive(j, r.vel, r.cfm, dInfinity);
+    }
+}
+
+void Simulator::Impl::apply_pushes() {
+    events.clear();
+    const double now = t(), prev = now - cfg.step;
+    for (size_t i = 0; i < cfg.pushes.size(); ++i) {
+        const PushConfig& p = cfg.pushes[i];
+        const bool on = push_active(p, now), was = n > 0 && push_active(p, prev);
+        if (on != was) events.push_back({now, static_cast<int>(i), on});
+        if (!on) continue;
+        const Eigen::Vector3d f = push_force(p, now);
+        dBodyID b = robot->body(torso);
+        auto at = [&](const Eigen::Vector3d& force, const Eigen::Vector3d& x) {
+            dBodyAddForceAtPos(b, force.x(), force.y(), force.z(), x.x(), x.y(), x.z());
+        };
+        const Eigen::Vector3d rs = robot->joint_anchor(shoulder_joint[0]);
+        const Eigen::Vector3d ls = robot->joint_anchor(shoulder_joint[1]);
+        switch (p.point) {
+            case PushPoint::BothShoulders: at(0.5 * f, rs); at(0.5 * f, ls); break;
+            case PushPoint::RightShoulder: at(f, rs); break;
+            case PushPoint::LeftShoulder: at(f, ls); break;
+            case PushPoint::Trunk: at(f, robot->point(torso, {-0.015, 0, 0.09})); break;
+        }
+    }
+}
+
+Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()) {
+    init_ode_once();
+    Impl& s = *p_;
+    s.cfg = config;
+    if (s.cfg.model_path.empty()) s.cfg.model_path = WB_SIM_DEFAULT_MODEL;
+    if (!(s.cfg.step > 0)) throw std::invalid_argument("step must be > 0");
+    s.model = RobotModel::load(s.cfg.model_path);
+    for (const Joint& j : s.model.joints()) s.names.push_back(j.name);
+    s.q0 = initial_posture(s.model, s.cfg.posture);
+    s.waist = s.model.body_index("Waist");
+    s.torso = s.model.body_index("DWYTorso");
+    if (s.waist != 0 || s.torso < 0) throw std::runtime_error("model: Waist must be the root");
+
+    // Soles on the floor (z = 0) at the initial posture: root height from the sole frame.
+    const std::vector<Eigen::Isometry3d> fk =
+        s.model.forward_kinematics(s.q0, Eigen::Isometry3d::Identity());
+    const Frame& sole = s.model.frame("l_sole");
+    Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+    root.translation().z() = -(fk[sole.body] * sole.pose).translation().z();
+
+    s.world = dWorldCreate();
+    dWorldSetGravity(s.world, 0, 0, -s.cfg.gravity);
+    dWorldSetAutoDisableFlag(s.world, 0);
+    s.robot = std::make_unique<OdeRobot>(s.world, s.model, s.q0, root, s.cfg.servo, s.cfg.step);
+    if (s.cfg.fixed_base) {
+        s.base_fix = dJointCreateFixed(s.world, 0);
+        dJointAttach(s.base_fix, s.robot->body(s.waist), nullptr);
+        dJointSetFixed(s.base_fix);
+    }
+
+    s.shoulder_joint = {s.model.joint_index("RShSag"), s.model.joint_index("LShSag")};
+    s.shoulder0 = 0.5 * (s.robot->joint_anchor(s.shoulder_joint[0]) +
+                         s.robot->joint_anchor(s.shoulder_joint[1]));
+    s.contacts = std::make_unique<ContactModel>(s.world, s.cfg.contact, s.cfg.wall, s.shoulder0,
+                                                s.cfg.step);
+    add_coman_shapes(*s.contacts, *s.robot);
+    s.wrist[0] = s.model.frame("r_wrist");
+    s.wrist[1] = s.model.frame("l_wrist");
+
+    s.stab = std::make_unique<Stabilizer>(s.cfg.stabilizer, s.model, s.cfg.posture, s.cfg.step);
+    for (int k = 0; k < kNumNodes; ++k) {
+        s.node_joint[k] = s.model.joint_index(kNodeJoint[k]);
+        if (s.node_joint[k] < 0) throw std::runtime_error("model lacks SEA joints");
+        s.sea.emplace_back(s.cfg.sea, s.q0[s.node_joint[k]]);
+    }
+    for (const char* j : {"RShLat", "RShYaw", "LShLat", "LShYaw"})
+        s.hold_joints.push_back(s.model.joint_index(j));
+}
+
+Simulator::~Simulator() {
+    if (!p_) return;
+    p_->contacts.reset();
+    p_->robot.reset();
+    if (p_->base_fix) dJointDestroy(p_->base_fix);
+    dWorldDestroy(p_->world);
+}
+
+void Simulator::set_motor_torque(int node, double tau) {
+    if (node < 1 || node > kNumNodes) throw std::out_of_range("node id");
+    p_->sea[node - 1].command(tau);
+}
+
+void Simulator::step() {
+    Impl& s = *p_;
+    s.drive_joints();
+    ++s.n;
+    s.apply_pushes();   // events and forces stamped with the end-of-step time
+    s.contacts->collide();
+    dWorldStep(s.world, s.cfg.step);
+    s.robot->sync();
+    s.forces = s.contacts->forces();
+    const Eigen::Isometry3d pelvis = s.robot->link_pose(s.waist);
+    s.fall.update(s.t(), body_pitch(pelvis.linear()), body_roll(pelvis.linear()),
+                  pelvis.translation().z(), s.forces);
+}
+
+SimState Simulator::sense() const {
+    SimState st;
+    st.step = p_->n;
+    st.time = p_->t();
+    for (int k = 0; k < kNumNodes; ++k) {
+        const double q = p_->robot->q(p_->node_joint[k]);
+        st.node[k] = {p_->sea[k].link_counts(q), p_->sea[k].motor_counts()};
+    }
+    return st;
+}
+
+RobotTruth Simulator::truth() const {
+    const Impl& s = *p_;
+    RobotTruth r;
+    r.time = s.t();
+    r.step = s.n;
+    r.imu = s.imu();
+    r.pelvis = s.robot->link_pose(s.waist);
+    r.trunk = s.robot->link_pose(s.torso);
+    r.pelvis_pitch = body_pitch(r.pelvis.linear());
+    r.pelvis_roll = body_roll(r.pelvis.linear());
+    r.com = s.robot->com();
+    r.com_velocity = s.robot->com_velocity();
+    const int nj = s.robot->num_joints();
+    r.q.resize(nj);
+    r.qd.resize(nj);
+    r.tau.resize(nj);
+    for (int j = 0; j < nj; ++j) {
+        r.q[j] = s.robot->q(j);
+        r.qd[j] = s.robot->qd(j);
+        r.tau[j] = s.robot->drive_torque(j);
+    }
+    for (int k = 0; k < kNumNodes; ++k) {
+        const int j = s.node_joint[k];
+        r.tau[j] = s.sea[k].spring_torque(r.q[j], r.qd[j]);
+        r.motor_angle[k] = s.sea[k].theta();
+        r.motor_torque[k] = s.sea[k].commanded();
+    }
+    for (int i = 0; i < 2; ++i) r.hand[i] = s.robot->point(s.wrist[i].body, s.wrist[i].pose.translation());
+    r.contacts = s.forces;
+    r.fall = s.fall.status();
+    return r;
+}
+
+double Simulator::time() const { return p_->t(); }
+uint64_t Simulator::steps() const { return p_->n; }
+const ScenarioConfig& Simulator::config() const { return p_->cfg; }
+const std::vector<std::string>& Simulator::joint_names() const { return p_->names; }
+const std::vector<PushEvent>& Simulator::push_events() const { return p_->events; }
+const FallStatus& Simulator::fall() const { return p_->fall.status(); }
+
+void Simulator::block_node(int node) {
+    if (node < 1 || node > kNumNodes) throw std::out_of_range("node id");
+    p_->robot->block(p_->node_joint[node - 1]);
+}
+
+Eigen::Vector3d Simulator::shoulder_axis_point() const { return p_->shoulder0; }
+
+}  // namespace wb::sim

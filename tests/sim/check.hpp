@@ -1,0 +1,71 @@
+// check.hpp - assertion harness of the simulation tests (header-only, same output shape as the
+// other suites: "ok"/"FAIL" per case, a summary line, exit status non-zero on failure).
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+namespace check {
+
+inline int& failures() {
+    static int n = 0;
+    return n;
+}
+
+inline int& failed_cases() {
+    static int n = 0;
+    return n;
+}
+
+inline void run(const char* name, const std::function<void()>& fn) {
+    const int before = failures();
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (failures() == before) {
+        std::printf("ok   %s (%.2f s)\n", name, s);
+    } else {
+        ++failed_cases();
+        std::printf("FAIL %s (%.2f s)\n", name, s);
+    }
+    std::fflush(stdout);
+}
+
+inline int summary(const char* suite) {
+    std::printf("%s: %d failed case(s)\n", suite, failed_cases());
+    return failed_cases() ? 1 : 0;
+}
+
+}  // namespace check
+
+#define CHECK(cond)                                                                  \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            std::printf("  FAIL %s:%d: %s\n", __FILE__, __LINE__, #cond);             \
+            ++check::failures();                                                     \
+        }                                                                            \
+    } while (0)
+
+#define CHECK_NEAR(got, want, tol)                                                   \
+    do {                                                                             \
+        const double g_ = (got), w_ = (want), t_ = (tol);                            \
+        if (!(std::fabs(g_ - w_) <= t_)) {                                           \
+            std::printf("  FAIL %s:%d: %s = %.12g, want %.12g +- %.3g\n", __FILE__,   \
+                        __LINE__, #got, g_, w_, t_);                                 \
+            ++check::failures();                                                     \
+        }                                                                            \
+    } while (0)
+
+#define CHECK_LE(got, bound)                                                         \
+    do {                                                                             \
+        const double g_ = (got), b_ = (bound);                                       \
+        if (!(g_ <= b_)) {                                                           \
+            std::printf("  FAIL %s:%d: %s = %.12g, want <= %.12g\n", __FILE__,        \
+                        __LINE__, #got, g_, b_);                                     \
+            ++check::failures();                                                     \
+        }                                                                            \
+    } while (0)
+
+#define RUN(fn) check::run(#fn, fn)

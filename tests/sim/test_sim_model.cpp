@@ -1,0 +1,122 @@
+// test_sim_model.cpp - URDF parsing, inertia rotation, ODE construction and joint sign
+// conventions of wb_sim.
+#include <cstdio>
+#include <fstream>
+#include <ode/ode.h>
+
+#include "check.hpp"
+#include "wb/sim/ode_robot.hpp"
+#include "wb/sim/simulator.hpp"
+#include "wb/sim/urdf_model.hpp"
+
+using namespace wb::sim;
+
+namespace {
+
+const char* kModel = WB_SIM_TEST_MODEL;
+
+void model_counts() {
+    const RobotModel m = RobotModel::load(kModel);
+    CHECK(m.joints().size() == 23);
+    CHECK(m.bodies().size() == 24);  // 23 joints + the Waist root
+    // models/coman/README.md: 28.36 kg.
+    CHECK_NEAR(m.total_mass(), 28.36, 0.005);
+    // The wrist frame is 0.22 m below the elbow (plus 0.015 back): README 0.2205 m.
+    CHECK_NEAR(m.frame("r_wrist").pose.translation().norm(), 0.2205, 0.0005);
+    CHECK(m.bodies()[m.frame("r_wrist").body].name == "RElb");
+    CHECK_NEAR(m.frame("l_sole").pose.translation().z(), -0.09, 1e-12);
+}
+
+// An inertial frame rotated 90 deg about z must swap ixx and iyy in link axes; the COM offset
+// must be kept.
+void inertia_rotation() {
+    const char* path = "/tmp/wb_sim_test_rot.urdf";
+    {
+        std::ofstream f(path);
+        f << R"(<robot name="r"><link name="a"><inertial><origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/>
+<mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial></link>
+<link name="b"><inertial><origin xyz="0 0 0" rpy="0.3 0 0"/><mass value="1"/>
+<inertia ixx="1" ixy="0" ixz="0" iyy="2" iyz="0" izz="3"/></inertial></link>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
+<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>)";
+    }
+    const RobotModel m = RobotModel::load(path);
+    std::remove(path);
+    const Body& a = m.bodies()[0];
+    CHECK_NEAR(a.inertia(0, 0), 2, 1e-12);
+    CHECK_NEAR(a.inertia(1, 1), 1, 1e-12);
+    CHECK_NEAR(a.inertia(2, 2), 3, 1e-12);
+    CHECK_NEAR(a.com.z(), 0.3, 1e-15);
+    // Rotation about x by 0.3: Iyy' = 2 c^2 + 3 s^2, Iyz' = (2 - 3)... = -(3-2) c s sign per R I R^T.
+    const Body& b = m.bodies()[1];
+    const double c = std::cos(0.3), s = std::sin(0.3);
+    CHECK_NEAR(b.inertia(1, 1), 2 * c * c + 3 * s * s, 1e-12);
+    CHECK_NEAR(b.inertia(2, 2), 2 * s * s + 3 * c * c, 1e-12);
+    CHECK_NEAR(b.inertia(1, 2), (2 - 3) * c * s, 1e-12);
+    CHECK_NEAR(b.inertia(1, 2), b.inertia(2, 1), 0);
+}
+
+// ODE bodies: mass and inertia as in the model; hinge angles read the posture back with the URDF
+// sign; link poses agree with the model's forward kinematics.
+void ode_build() {
+    dInitODE2(0);
+    const RobotModel m = RobotModel::load(kModel);
+    std::vector<double> q(m.joints().size(), 0.0);
+    for (size_t j = 0; j < q.size(); ++j) q[j] = 0.05 * static_cast<double>(j % 7) - 0.1;
+    Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+    root.translation() = Eigen::Vector3d(0.1, -0.2, 1.0);
+    dWorldID w = dWorldCreate();
+    {
+        ServoConfig sc;
+        OdeRobot r(w, m, q, root, sc, 0.001);
+        for (size_t j = 0; j < q.size(); ++j)
+            CHECK_NEAR(dJointGetHingeAngle(r.hinge(static_cast<int>(j))), q[j], 1e-9);
+        const std::vector<Eigen::Isometry3d> fk = m.forward_kinematics(q, root);
+        double worst = 0;
+        for (size_t i = 0; i < fk.size(); ++i) {
+            const Eigen::Isometry3d t = r.link_pose(static_cast<int>(i));
+            worst = std::max(worst, (t.translation() - fk[i].translation()).norm());
+            worst = std::max(worst, (t.linear() - fk[i].linear()).norm());
+            dMass dm;
+            dBodyGetMass(r.body(static_cast<int>(i)), &dm);
+            CHECK_NEAR(dm.mass, m.bodies()[i].mass, 1e-12);
+            CHECK_NEAR(dm.I[1], m.bodies()[i].inertia(0, 1), 1e-15);
+            CHECK_NEAR(dm.c[0], 0, 0);  // body origin at the COM
+        }
+        CHECK_LE(worst, 1e-9);
+        // Hinge axes in the world are the URDF axes carried by the parent's pose.
+        for (size_t j = 0; j < q.size(); ++j) {
+            const Joint& jt = m.joints()[j];
+            const Eigen::Vector3d a = (fk[jt.parent] * jt.origin).linear() * jt.axis;
+            CHECK_LE((r.joint_axis(static_cast<int>(j)) - a).norm(), 1e-9);
+        }
+    }
+    dWorldDestroy(w);
+}
+
+// The standing robot: soles on the floor, CoM where the README's forward kinematics puts it.
+void stance_geometry() {
+    ScenarioConfig c;
+    c.wall.enabled = false;
+    Simulator sim(c);
+    const RobotTruth t = sim.truth();
+    // models/coman/README.md: CoM 0.51 m above the sole with knees bent (hip -0.45, knee 0.9,
+    // ankle -0.45); our posture also bends the elbows by 0.1 rad.
+    CHECK_NEAR(t.com.z(), 0.51, 0.01);
+    CHECK_NEAR(t.pelvis_pitch, 0, 1e-12);
+    // Shoulder pitch axis above the sole: README 0.80 m bent.
+    CHECK_NEAR(sim.shoulder_axis_point().z(), 0.80, 0.01);
+    // Hands hang ~0.18 + 0.22 below the shoulder.
+    CHECK(t.hand[0].z() < sim.shoulder_axis_point().z() - 0.35);
+    CHECK(t.hand[0].y() < 0 && t.hand[1].y() > 0);  // [0] right (-y), [1] left
+}
+
+}  // namespace
+
+int main() {
+    RUN(model_counts);
+    RUN(inertia_rotation);
+    RUN(ode_build);
+    RUN(stance_geometry);
+    return check::summary("sim_model");
+}
