@@ -3,7 +3,7 @@
 #   make firmware   build the flashable images, the manifest, and the on-target test images
 #   make test       set up, build everything, run every test (ctest)
 #   make hil        the scripted HIL session over vcan (boards + master + plant stand-in)
-#   make bench      instruction counts per control step (target ISA under QEMU, host callgrind)
+#   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed
 #   make fuzz       the long fuzz run of the board frame handler (FUZZ_RUNS per backend)
 #   make setup      install the Debian packages and the Python venv (.venv)
 #   make clean      remove build/
@@ -41,8 +41,10 @@ test: setup
 bench: setup
 	@$(MAKE) --no-print-directory firmware
 	@$(CMAKE_HOST) -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
-	@cmake --build $(BUILD)/bench -j $(JOBS) --target bench_step_host_fixed bench_step_host_float
+	@cmake --build $(BUILD)/bench -j $(JOBS) --target bench_step_host_fixed bench_step_host_float \
+	    planner-bench planner-solve
 	$(PY) tools/bench_core.py --fw-build $(BUILD)/firmware --host-build $(BUILD)/bench
+	$(PY) tools/bench_planner.py --build $(BUILD)/bench
 
 hil: setup
 	@$(MAKE) --no-print-directory host

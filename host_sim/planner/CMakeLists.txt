@@ -1,0 +1,54 @@
+# Arm posture and stiffness planner (eq. 19 of Mingo Hoffman et al., Humanoids 2013):
+#   wb_planner      the library (C++17, Eigen, NLopt)
+#   planner-solve   CLI, one problem or --batch JSON lines -> JSON
+#   planner-bench   in-process timing of the methods over a JSONL file (tools/bench_planner.py)
+# Tests (ctest): planner_unit, planner_solve (C++), pytest_planner (CLI, plot, tools).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
+find_library(NLOPT_LIBRARY nlopt REQUIRED)
+
+add_library(wb_planner STATIC
+  src/alpha.cpp
+  src/arm2r.cpp
+  src/box_qp.cpp
+  src/default_method.cpp
+  src/fallback.cpp
+  src/feasibility.cpp
+  src/json.cpp
+  src/line_search.cpp
+  src/norm.cpp
+  src/paper_method.cpp
+  src/paper_objective.cpp
+  src/posture_cost.cpp
+  src/problem_io.cpp
+  src/pso.cpp
+  src/reference_method.cpp
+  src/solver.cpp
+  src/stiffness.cpp
+  src/wall_geometry.cpp)
+target_include_directories(wb_planner PUBLIC include)
+target_include_directories(wb_planner SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
+target_link_libraries(wb_planner PUBLIC Eigen3::Eigen PRIVATE ${NLOPT_LIBRARY})
+
+foreach(tool planner-solve planner-bench)
+  string(REPLACE "-" "_" src ${tool})
+  add_executable(${tool} cli/${src}.cpp)
+  target_link_libraries(${tool} wb_planner)
+  set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()
+
+# Tests live in tests/planner (owned here, registered here: tests/CMakeLists.txt is the lead's).
+set(WB_PLANNER_TESTS ${WB_ROOT}/tests/planner)
+foreach(t planner_unit planner_solve)
+  add_executable(test_${t} ${WB_PLANNER_TESTS}/test_${t}.cpp)
+  target_include_directories(test_${t} PRIVATE ${WB_PLANNER_TESTS})
+  target_link_libraries(test_${t} wb_planner)
+  add_test(NAME ${t} COMMAND test_${t})
+  set_tests_properties(${t} PROPERTIES TIMEOUT 600)
+endforeach()
+
+add_test(NAME pytest_planner
+         COMMAND ${WB_PYTHON} -m pytest -q ${WB_PLANNER_TESTS})
+set_tests_properties(pytest_planner PROPERTIES
+  ENVIRONMENT "PLANNER_BIN=${CMAKE_BINARY_DIR}/bin;WB_ROOT=${WB_ROOT};MPLBACKEND=Agg"
+  TIMEOUT 900)

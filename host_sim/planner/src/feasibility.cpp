@@ -1,0 +1,53 @@
+// feasibility.cpp - residuals of eq. 13, 15, 16, 18 and the derived result fields.
+#include "wb/planner/feasibility.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "wb/planner/stiffness.hpp"
+
+namespace wb::planner {
+
+double wall_function(const Problem& p, const Vec2& point) {
+    return point.x() - p.mu * point.y() - p.rho;
+}
+
+Residuals evaluate_residuals(const Problem& p, const Vec2& q, const Vec2& k_qi) {
+    const ArmPose pose = forward_kinematics(p.arm, q);
+    Residuals r;
+    r.wall = wall_function(p, pose.hand);
+    r.elbow = wall_function(p, pose.elbow);
+    r.q_lower = q - p.arm.q_min;
+    r.q_upper = p.arm.q_max - q;
+    r.k_qi_lower = k_qi - p.k_qi_min;
+    r.k_qi_upper = p.k_qi_max - k_qi;
+    return r;
+}
+
+bool residuals_feasible(const Problem& p, const Residuals& r, const Tolerances& tol) {
+    const double k_tol = tol.stiffness * p.k_qi_max.maxCoeff();
+    return std::fabs(r.wall) <= tol.wall && r.elbow <= tol.elbow &&
+           r.q_lower.minCoeff() >= -tol.joint && r.q_upper.minCoeff() >= -tol.joint &&
+           r.k_qi_lower.minCoeff() >= -k_tol && r.k_qi_upper.minCoeff() >= -k_tol;
+}
+
+void finish_result(const Problem& p, const Vec2& q, const Vec2& k_qi, Result* r) {
+    const ArmPose pose = forward_kinematics(p.arm, q);
+    r->q = q;
+    r->q_urdf = urdf_from_paper(q, p.urdf);
+    r->k_qi = k_qi;
+    r->k_q = Vec2(series_stiffness(p.k_qf[0], k_qi[0]), series_stiffness(p.k_qf[1], k_qi[1]));
+    r->elbow = pose.elbow;
+    r->hand = pose.hand;
+    r->c_c = cartesian_compliance(pose.jacobian, r->k_q.cwiseInverse());
+    // At a singular posture (stretched arm) C_C has rank 1 and K_C does not exist.
+    r->k_c = std::fabs(r->c_c.determinant()) > 1e-14 * r->c_c.squaredNorm()
+                 ? Mat2(r->c_c.inverse())
+                 : Mat2::Constant(std::numeric_limits<double>::infinity());
+    r->cost = CostNorm(p.k_cd, p.norm).value(r->c_c);
+    r->norm = p.norm;
+    r->residuals = evaluate_residuals(p, q, k_qi);
+    r->feasible = residuals_feasible(p, r->residuals);
+}
+
+}  // namespace wb::planner
