@@ -301,13 +301,23 @@ int hil_script_run(wb_bus *robot_bus, wb_bus *plant_bus, hil_pump pump, void *pu
             }
         }
     }
-    sync_bus();
+    /* A board sends a tick's telemetry after that tick's actuator frame, so the last ones may
+     * still be on their way: collect until the robot bus stays quiet (3 x 100 ms). */
+    for (int quiet = 0; quiet < 3;) {
+        wb_can_frame f;
+        if (recv_wait(bus, &f, 100000) == 1) {
+            on_bus_frame(&f);
+            quiet = 0;
+        } else {
+            quiet++;
+        }
+    }
     for (int n = 1; n <= NODES; n++) {
         /* T_END ticks: a telemetry pair every 5 ticks, a heartbeat every 100 */
-        EXPECT(abs(telem_count[n] - T_END / 5) <= 1, "node %d: %d telemetry frames, want %d", n,
+        EXPECT(telem_count[n] == T_END / 5, "node %d: %d telemetry frames, want %d", n,
                telem_count[n], T_END / 5);
-        EXPECT(abs(hb_count[n] - T_END / 100) <= 1, "node %d: %d heartbeats, want %d", n,
-               hb_count[n], T_END / 100);
+        EXPECT(hb_count[n] == T_END / 100, "node %d: %d heartbeats, want %d", n, hb_count[n],
+               T_END / 100);
         EXPECT(hb_hash[n] == (int)WB_PROTO_HASH, "node %d: protocol hash 0x%02X, want 0x%02X", n,
                hb_hash[n], WB_PROTO_HASH);
         EXPECT(hb_rejected[n] == (n == 1 ? 2 : 0), "node %d: heartbeat reports %d rejected", n,
