@@ -1,0 +1,54 @@
+// contact_alpha.hpp - alpha scaling as it runs on the robot: contact detection and eq. 20-23
+// from the boards' joint telemetry, never from simulation ground truth.
+//
+// Contact rule (from the hand's motion): the hand, placed by forward kinematics of the measured
+// link angles, is within wall_tol of the wall line x = mu z + rho AND has stopped approaching it
+// (its speed toward the wall below speed_tol) for hold_s. A hand passing near the wall at speed
+// is not in contact; a hand the wall has stopped is. The hand position at that moment is the
+// contact point p0; from then on each cycle dp = p - p0 and alpha = eq. 22 (alpha_scaling),
+// which the caller sends to the arm's boards as one group frame (eq. 24 runs on the board).
+// Before contact alpha is 1 (the optimized stiffness itself).
+#pragma once
+
+#include "wb/planner/alpha.hpp"
+#include "wb/planner/arm2r.hpp"
+
+namespace wb::planner {
+
+struct ContactParams {
+    double wall_tol = 0.01;   // m
+    double speed_tol = 0.05;  // m/s toward the wall
+    double hold_s = 0.02;     // s
+};
+
+class ContactAlpha {
+ public:
+  // k_c: the optimized Cartesian stiffness; k_cd: the desired one; wall x = mu z + rho.
+  ContactAlpha(const ArmModel& arm, const Mat2& k_c, const Mat2& k_cd, double rho, double mu,
+               const AlphaParams& ap = {}, const ContactParams& cp = {});
+  // One cycle at sim time t with the measured URDF angles [ShSag, Elbj]; returns the alpha to
+  // send. Call at >= 200 Hz.
+  double update(double t, const Vec2& urdf_angles);
+
+  bool in_contact() const { return contact_; }
+  double contact_time() const { return contact_t_; }
+  const Vec2& contact_point() const { return p0_; }
+  const Vec2& hand() const { return hand_; }
+  const Vec2& dp() const { return dp_; }
+  const AlphaResult& last() const { return last_; }
+  // Signed distance of a point to the wall line, positive beyond the wall.
+  double wall_distance(const Vec2& p) const;
+
+ private:
+  ArmModel arm_;
+  Mat2 k_c_, k_cd_;
+  double rho_, mu_;
+  AlphaParams ap_;
+  ContactParams cp_;
+  bool contact_ = false, have_prev_ = false;
+  double contact_t_ = -1, still_since_ = -1, prev_t_ = 0, prev_d_ = 0;
+  Vec2 p0_ = Vec2::Zero(), hand_ = Vec2::Zero(), dp_ = Vec2::Zero();
+  AlphaResult last_;
+};
+
+}  // namespace wb::planner

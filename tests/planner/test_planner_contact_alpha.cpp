@@ -1,0 +1,84 @@
+// test_planner_contact_alpha.cpp - contact detection from the measured joint angles and alpha
+// after contact (eq. 20-23) from the displacement of the hand.
+#include <cmath>
+
+#include "check.hpp"
+#include "wb/planner/contact_alpha.hpp"
+
+using namespace wb::planner;
+
+namespace {
+
+// URDF angles that put the hand at p (elbow-flexion branch).
+Vec2 angles_for(const ArmModel& arm, const Vec2& p) {
+    Vec2 q;
+    bool ok = inverse_kinematics(arm, p, +1, &q);
+    CHECK(ok);
+    return urdf_from_paper(q);
+}
+
+}  // namespace
+
+int main() {
+    const ArmModel arm = coman_arm();
+    Mat2 k_cd;
+    k_cd << 2000, 0, 0, 10000;
+    Mat2 k_c;
+    k_c << 6000, 1500, 1500, 3000;
+    AlphaParams ap;
+    ap.alpha_min = 0.2;
+
+    check::run("hand_passing_the_wall_line_at_speed_is_not_contact", [&] {
+        ContactAlpha ca(arm, k_c, k_cd, 0.30, 0.0, ap);
+        // approach at 0.5 m/s and keep going (no wall there): never 'stopped'
+        for (int k = 0; k <= 40; ++k) {
+            double t = k * 0.005;
+            Vec2 p(0.22 + 0.5 * t, 0.05);
+            double a = ca.update(t, angles_for(arm, p));
+            CHECK_NEAR(a, 1.0, 0.0);
+        }
+        CHECK(!ca.in_contact());
+    });
+    check::run("hand_stopped_by_the_wall_is_contact_after_hold", [&] {
+        ContactAlpha ca(arm, k_c, k_cd, 0.30, 0.0, ap);
+        double t_stop = 0.16;  // 0.22 + 0.5 * 0.16 = 0.30: the wall stops the hand here
+        for (int k = 0; k <= 60; ++k) {
+            double t = k * 0.005;
+            Vec2 p(std::min(0.22 + 0.5 * t, 0.30), 0.05);
+            (void)ca.update(t, angles_for(arm, p));
+        }
+        CHECK(ca.in_contact());
+        // stopped from the first cycle at the wall; 20 ms hold at 200 Hz
+        CHECK(ca.contact_time() >= t_stop + 0.02 - 1e-9 && ca.contact_time() <= t_stop + 0.03);
+        CHECK_NEAR(ca.contact_point().x(), 0.30, 1e-6);
+        CHECK_NEAR(ca.dp().norm(), 0.0, 1e-9);
+        CHECK_NEAR(ca.last().alpha, 1.0, 0.0);  // dp = 0: no scaling
+    });
+    check::run("alpha_after_contact_is_the_projection_of_eq22", [&] {
+        // an obtained stiffness stiffer than desired along the push: alpha inside (0.2, 1)
+        Mat2 k_c_stiff;
+        k_c_stiff << 20000, 3000, 3000, 15000;
+        ContactAlpha ca(arm, k_c_stiff, k_cd, 0.30, 0.0, ap);
+        for (int k = 0; k <= 60; ++k) {
+            double t = k * 0.005;
+            (void)ca.update(t, angles_for(arm, Vec2(std::min(0.22 + 0.5 * t, 0.30), 0.05)));
+        }
+        // pushed: the hand slides 8 mm down the wall and 2 mm into it
+        Vec2 p = ca.contact_point() + Vec2(0.002, -0.008);
+        double a = ca.update(0.40, angles_for(arm, p));
+        Vec2 dp(0.002, -0.008);
+        Vec2 fc = k_c_stiff * dp, fd = k_cd * dp;  // (16, -114) N and (4, -80) N: alpha 0.693
+        double want = std::clamp(fd.dot(fc) / fc.squaredNorm(), 0.2, 1.0);
+        CHECK_NEAR(ca.dp().x(), dp.x(), 1e-9);
+        CHECK_NEAR(ca.dp().y(), dp.y(), 1e-9);
+        CHECK_NEAR(a, want, 1e-9);
+        CHECK_NEAR(a, 9184.0 / 13252.0, 1e-9);  // by hand: fd.fc / |fc|^2
+    });
+    check::run("wall_distance_follows_the_inclined_line", [&] {
+        ContactAlpha ca(arm, k_c, k_cd, 0.30, 0.2, ap);
+        // x = 0.2 z + 0.3: the point (0.32, 0.1) is on it
+        CHECK_NEAR(ca.wall_distance(Vec2(0.32, 0.1)), 0.0, 1e-12);
+        CHECK(ca.wall_distance(Vec2(0.25, 0.0)) < 0);
+    });
+    return check::summary("planner_contact_alpha");
+}
