@@ -2,7 +2,8 @@
 #   wb_planner      the library (C++17, Eigen, NLopt)
 #   planner-solve   CLI, one problem or --batch JSON lines -> JSON
 #   planner-bench   in-process timing of the methods over a JSONL file (tools/bench_planner.py)
-# Tests (ctest): planner_unit, planner_solve, planner_trigger, planner_contact_alpha (C++), pytest_planner (CLI, plot, tools).
+# Tests (ctest): planner_unit, planner_solve, planner_trigger, planner_contact_alpha,
+# planner_arm_planner (C++), pytest_planner (CLI, plot, tools).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_path(NLOPT_INCLUDE_DIR nlopt.hpp REQUIRED)
 find_library(NLOPT_LIBRARY nlopt REQUIRED)
@@ -10,6 +11,7 @@ find_library(NLOPT_LIBRARY nlopt REQUIRED)
 add_library(wb_planner STATIC
   src/alpha.cpp
   src/arm2r.cpp
+  src/arm_planner.cpp
   src/box_qp.cpp
   src/contact_alpha.cpp
   src/default_method.cpp
@@ -41,7 +43,8 @@ endforeach()
 
 # Tests live in tests/planner (owned here, registered here: tests/CMakeLists.txt is the lead's).
 set(WB_PLANNER_TESTS ${WB_ROOT}/tests/planner)
-foreach(t planner_unit planner_solve planner_trigger planner_contact_alpha)
+foreach(t planner_unit planner_solve planner_trigger planner_contact_alpha
+          planner_arm_planner)
   add_executable(test_${t} ${WB_PLANNER_TESTS}/test_${t}.cpp)
   target_include_directories(test_${t} PRIVATE ${WB_PLANNER_TESTS})
   target_link_libraries(test_${t} wb_planner)

@@ -1,0 +1,85 @@
+// test_planner_arm_planner.cpp - the planner's sequence: arms at rest until the trigger, the
+// eq. 19 result commanded when it fires (Fig. 4a for the paper's wall), alpha after contact,
+// the stabilizer-only control never moving the arms.
+#include <cmath>
+
+#include "check.hpp"
+#include "wb/planner/arm_planner.hpp"
+
+using namespace wb::planner;
+
+int main() {
+    check::run("rest_until_trigger_then_the_optimized_posture", [] {
+        ArmPlannerConfig cfg;  // the paper's numbers
+        ArmPlanner pl(cfg);
+        std::array<Vec2, 2> hanging{{cfg.rest, cfg.rest}};
+        PlannerOutput o;
+        for (int k = 0; k < 100; ++k) {  // trunk upright
+            o = pl.update(k * 0.005, 0.05, hanging);
+            CHECK_NEAR(o.joint[0][0].q_d, cfg.rest.x(), 0.0);
+            CHECK_NEAR(o.joint[1][1].k_qi, cfg.rest_k_qi, 0.0);
+            CHECK(!o.send_alpha[0]);
+        }
+        CHECK(!pl.triggered());
+        // the trunk pitches past theta_th = 0.3672 rad for longer than the debounce
+        for (int k = 100; k < 110; ++k) o = pl.update(k * 0.005, 0.40, hanging);
+        CHECK(pl.triggered());
+        const Result& r = pl.optimization(0);
+        CHECK(r.feasible);
+        // Fig. 4a: K_qi = diag(120, 120), q within 0.1 rad of [-0.67, 1.44] (paper convention)
+        CHECK_NEAR(r.k_qi.x(), 120.0, 1e-6);
+        CHECK_NEAR(r.k_qi.y(), 120.0, 1e-6);
+        CHECK_NEAR(r.q.x(), -0.67, 0.1);
+        CHECK_NEAR(r.q.y(), 1.44, 0.1);
+        for (int arm = 0; arm < 2; ++arm) {
+            CHECK_NEAR(o.joint[arm][0].q_d, r.q_urdf.x(), 0.0);
+            CHECK_NEAR(o.joint[arm][1].q_d, r.q_urdf.y(), 0.0);
+            CHECK_NEAR(o.joint[arm][0].k_qi, 120.0, 1e-6);
+            CHECK(o.send_alpha[arm]);
+            CHECK_NEAR(o.alpha[arm], 1.0, 0.0);  // no contact yet
+        }
+        auto ev = pl.take_events();
+        CHECK(ev.size() == 2);
+        CHECK(ev[0].kind == "trigger" && ev[1].kind == "optimization");
+        CHECK(ev[1].detail.find("status ok") != std::string::npos);
+    });
+    check::run("alpha_once_the_hand_is_stopped_on_the_wall", [] {
+        ArmPlannerConfig cfg;
+        ArmPlanner pl(cfg);
+        std::array<Vec2, 2> hanging{{cfg.rest, cfg.rest}};
+        for (int k = 0; k < 10; ++k) (void)pl.update(k * 0.005, 0.40, hanging);
+        const Result& r = pl.optimization(0);
+        // both arms arrive at the optimized posture (hand on the wall) and stay: contact
+        std::array<Vec2, 2> at_wall{{r.q_urdf, r.q_urdf}};
+        PlannerOutput o;
+        for (int k = 10; k < 30; ++k) o = pl.update(k * 0.005, 0.40, at_wall);
+        CHECK(pl.contact(0)->in_contact() && pl.contact(1)->in_contact());
+        CHECK_NEAR(o.alpha[0], 1.0, 0.0);  // dp = 0
+        // the right hand is pushed 1 cm down the wall (the body sags): alpha < 1
+        Vec2 q;
+        Vec2 p = pl.contact(0)->contact_point() + Vec2(0.0, -0.01);
+        CHECK(inverse_kinematics(coman_arm(), p, +1, &q));
+        std::array<Vec2, 2> pushed{{urdf_from_paper(q), r.q_urdf}};
+        o = pl.update(0.2, 0.40, pushed);
+        AlphaParams ap;
+        ap.alpha_min = cfg.alpha_min;
+        double want = alpha_scaling(r.k_c, cfg.k_cd, Vec2(0.0, -0.01), ap).alpha;
+        CHECK_NEAR(o.alpha[0], want, 1e-6);
+        CHECK_NEAR(o.alpha[1], 1.0, 0.0);
+        int contacts = 0;
+        for (const auto& e : pl.take_events()) contacts += e.kind == "contact";
+        CHECK(contacts == 2);
+    });
+    check::run("stabilizer_only_control_keeps_the_arms_down", [] {
+        ArmPlannerConfig cfg;
+        cfg.arms_enabled = false;
+        ArmPlanner pl(cfg);
+        std::array<Vec2, 2> hanging{{cfg.rest, cfg.rest}};
+        PlannerOutput o;
+        for (int k = 0; k < 50; ++k) o = pl.update(k * 0.005, 0.5, hanging);
+        CHECK(pl.triggered());  // it still detects the fall (and logs it) ...
+        CHECK_NEAR(o.joint[0][0].q_d, cfg.rest.x(), 0.0);  // ... but the arms stay at rest
+        CHECK(!o.send_alpha[0]);
+    });
+    return check::summary("planner_arm_planner");
+}
