@@ -1,5 +1,6 @@
 // test_sim_model.cpp - URDF parsing, inertia rotation, ODE construction and joint sign
 // conventions of wb_sim.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <ode/ode.h>
@@ -94,6 +95,97 @@ void ode_build() {
     dWorldDestroy(w);
 }
 
+// Whole-body inertia about the whole-body COM, world axes, from (mass, COM, inertia, pose) terms.
+struct Lump {
+    double m;
+    Eigen::Vector3d c;   // world COM
+    Eigen::Matrix3d I;   // about c, world axes
+};
+Eigen::Matrix3d total_inertia(const std::vector<Lump>& ls, Eigen::Vector3d* com) {
+    double m = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const Lump& l : ls) m += l.m, c += l.m * l.c;
+    c /= m;
+    Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+    for (const Lump& l : ls) {
+        const Eigen::Vector3d d = l.c - c;
+        I += l.I + l.m * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+    }
+    *com = c;
+    return I;
+}
+
+// Rigid held joints (merged bodies), at a posture with every joint off zero (the rigid ones
+// too): every link pose is still the forward kinematics, live hinges read their angles, the
+// merged bodies carry the whole mass, and the whole-body COM and inertia are the 24-body ones.
+void ode_build_rigid() {
+    dInitODE2(0);
+    const RobotModel m = RobotModel::load(kModel);
+    std::vector<double> q(m.joints().size(), 0.0);
+    for (size_t j = 0; j < q.size(); ++j) q[j] = 0.05 * static_cast<double>(j % 7) - 0.1;
+    std::vector<bool> rigid(q.size(), false);
+    for (const std::string& n : ScenarioConfig{}.solver.rigid_joints) rigid[m.joint_index(n)] = true;
+    Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
+    root.translation() = Eigen::Vector3d(0.1, -0.2, 1.0);
+    dWorldID w = dWorldCreate();
+    {
+        ServoConfig sc;
+        OdeRobot r(w, m, q, root, sc, 0.001, rigid);
+        CHECK(r.num_ode_bodies() == static_cast<int>(m.bodies().size()) - 8);
+        const std::vector<Eigen::Isometry3d> fk = m.forward_kinematics(q, root);
+        double worst = 0;
+        for (size_t i = 0; i < fk.size(); ++i) {
+            const Eigen::Isometry3d t = r.link_pose(static_cast<int>(i));
+            worst = std::max(worst, (t.translation() - fk[i].translation()).norm());
+            worst = std::max(worst, (t.linear() - fk[i].linear()).norm());
+        }
+        CHECK_LE(worst, 1e-9);
+        for (size_t j = 0; j < q.size(); ++j) {
+            CHECK(r.rigid(static_cast<int>(j)) == rigid[j]);
+            if (!rigid[j]) CHECK_NEAR(dJointGetHingeAngle(r.hinge(static_cast<int>(j))), q[j], 1e-9);
+            CHECK_NEAR(r.q(static_cast<int>(j)), q[j], 0);
+            const Joint& jt = m.joints()[j];
+            const Eigen::Vector3d a = (fk[jt.parent] * jt.origin).linear() * jt.axis;
+            CHECK_LE((r.joint_axis(static_cast<int>(j)) - a).norm(), 1e-9);
+        }
+        std::vector<Lump> model_lumps, ode_lumps;
+        for (size_t i = 0; i < fk.size(); ++i) {
+            const Body& b = m.bodies()[i];
+            const Eigen::Matrix3d R = fk[i].linear();
+            model_lumps.push_back({b.mass, fk[i] * b.com, R * b.inertia * R.transpose()});
+        }
+        std::vector<dBodyID> distinct;
+        for (size_t k = 0; k < fk.size(); ++k) {
+            dBodyID c = r.body(static_cast<int>(k));
+            if (std::find(distinct.begin(), distinct.end(), c) == distinct.end())
+                distinct.push_back(c);
+        }
+        CHECK(static_cast<int>(distinct.size()) == r.num_ode_bodies());
+        for (dBodyID b : distinct) {
+            dMass dm;
+            dBodyGetMass(b, &dm);
+            const dReal* p = dBodyGetPosition(b);
+            const dReal* R = dBodyGetRotation(b);
+            Eigen::Matrix3d Rm, Ib;
+            Rm << R[0], R[1], R[2], R[4], R[5], R[6], R[8], R[9], R[10];
+            for (int u = 0; u < 3; ++u)
+                for (int v = 0; v < 3; ++v) Ib(u, v) = dm.I[4 * u + v];
+            CHECK_NEAR(dm.c[0], 0, 0);
+            ode_lumps.push_back({dm.mass, Eigen::Vector3d(p[0], p[1], p[2]), Rm * Ib * Rm.transpose()});
+        }
+        Eigen::Vector3d c_model, c_ode;
+        const Eigen::Matrix3d I_model = total_inertia(model_lumps, &c_model);
+        const Eigen::Matrix3d I_ode = total_inertia(ode_lumps, &c_ode);
+        CHECK_LE((c_model - c_ode).norm(), 1e-12);
+        CHECK_LE((r.com() - c_model).norm(), 1e-12);
+        CHECK_LE((I_model - I_ode).norm(), 1e-12);
+        double mass = 0;
+        for (const Lump& l : ode_lumps) mass += l.m;
+        CHECK_NEAR(mass, m.total_mass(), 1e-12);
+    }
+    dWorldDestroy(w);
+}
+
 // The standing robot: soles on the floor, CoM where the README's forward kinematics puts it.
 void stance_geometry() {
     ScenarioConfig c;
@@ -117,6 +209,7 @@ int main() {
     RUN(model_counts);
     RUN(inertia_rotation);
     RUN(ode_build);
+    RUN(ode_build_rigid);
     RUN(stance_geometry);
     return check::summary("sim_model");
 }

@@ -22,7 +22,8 @@ void stands_still() {
                                 ? std::atof(std::getenv("WB_SIM_STAND_SECONDS"))
                                 : total;
     Eigen::Vector3d ref = Eigen::Vector3d::Zero();
-    double drift = 0, pitch = 0, pitch_ref = 0;
+    double drift = 0, pitch = 0, pitch_ref = 0, fz_sum = 0;
+    int fz_n = 0;
     while (sim.time() < duration - 1e-9) {
         arms.step(sim);
         sim.step();
@@ -31,6 +32,11 @@ void stands_still() {
         if (sim.time() > settle) {
             drift = std::max(drift, (t.com - ref).norm());
             pitch = std::max(pitch, std::fabs(t.pelvis_pitch - pitch_ref));
+        }
+        if (sim.time() > duration - 0.1) {
+            fz_sum += t.contacts.floor[static_cast<int>(Part::RightFoot)].z() +
+                      t.contacts.floor[static_cast<int>(Part::LeftFoot)].z();
+            ++fz_n;
         }
     }
     const RobotTruth t = sim.truth();
@@ -42,9 +48,10 @@ void stands_still() {
     CHECK_LE(pitch, 0.005);
     CHECK_LE(std::fabs(t.pelvis_pitch), 0.05);  // standing offset of the loaded leg springs
     CHECK(!sim.fall().fallen);
-    // The feet carry the weight: 28.36 kg * 9.81.
-    const double fz = t.contacts.floor[static_cast<int>(Part::RightFoot)].z() +
-                      t.contacts.floor[static_cast<int>(Part::LeftFoot)].z();
+    // The feet carry the weight: 28.36 kg * 9.81, averaged over the last 0.1 s (the QuickStep
+    // option's per-step contact forces scatter about the exact mean: std 2.6-9 N).
+    const double fz = fz_sum / fz_n;
+    std::printf("  feet Fz mean over the last 0.1 s %.2f N\n", fz);
     CHECK_NEAR(fz, 28.36 * 9.81, 0.01 * 28.36 * 9.81);
 }
 

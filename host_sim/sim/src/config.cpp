@@ -16,6 +16,8 @@ const char* to_string(PushPoint p) {
     return "?";
 }
 
+const char* to_string(Stepper s) { return s == Stepper::Dantzig ? "dantzig" : "quick"; }
+
 namespace {
 
 // %.17g round-trips a double exactly, so the log text reproduces the run.
@@ -70,6 +72,12 @@ std::string describe(const ScenarioConfig& c) {
       << "\nshoulder_pitch = " << num(p.shoulder_pitch)
       << "\nshoulder_roll = " << num(p.shoulder_roll)
       << "\nshoulder_yaw = " << num(p.shoulder_yaw) << "\nelbow = " << num(p.elbow) << "\n";
+    const SolverConfig& q = c.solver;
+    o << "[solver]\nstepper = \"" << to_string(q.stepper) << "\"\nquick_iterations = "
+      << q.quick_iterations << "\nquick_sor = " << num(q.quick_sor) << "\nrigid_joints = [";
+    for (size_t i = 0; i < q.rigid_joints.size(); ++i)
+        o << (i ? ", " : "") << "\"" << q.rigid_joints[i] << "\"";
+    o << "]\n";
     for (const PushConfig& u : c.pushes) {
         o << "[[push]]\nstart = " << num(u.start) << "\nduration = " << num(u.duration)
           << "\nmagnitude = " << num(u.magnitude) << "\ndirection = [" << num(u.direction[0])

@@ -57,31 +57,37 @@ ContactModel::~ContactModel() {
 }
 
 void ContactModel::add(const std::string& name, Part part, dGeomID g, dBodyID body,
-                       const Eigen::Vector3d& com, const Eigen::Vector3d& pos) {
+                       const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos) {
     if (shapes_.size() >= kMaxShapes) throw std::runtime_error("too many collision shapes");
     dGeomSetBody(g, body);
-    // Offsets are relative to the ODE body frame: link axes, origin at the COM.
-    const Eigen::Vector3d o = pos - com;
+    // Offsets are relative to the ODE body frame (origin at the body COM).
+    const Eigen::Vector3d o = link_in_body * pos;
     dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
+    const Eigen::Matrix3d& r = link_in_body.linear();
+    if (!r.isIdentity(1e-15)) {
+        dMatrix3 m = {r(0, 0), r(0, 1), r(0, 2), 0, r(1, 0), r(1, 1), r(1, 2), 0,
+                      r(2, 0), r(2, 1), r(2, 2), 0};
+        dGeomSetOffsetRotation(g, m);
+    }
     shapes_.push_back({name, part, g});
 }
 
 void ContactModel::add_box(const std::string& name, Part part, dBodyID body,
-                           const Eigen::Vector3d& com, const Eigen::Vector3d& pos,
+                           const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos,
                            const Eigen::Vector3d& size) {
-    add(name, part, dCreateBox(0, size.x(), size.y(), size.z()), body, com, pos);
+    add(name, part, dCreateBox(0, size.x(), size.y(), size.z()), body, link_in_body, pos);
 }
 
 void ContactModel::add_capsule(const std::string& name, Part part, dBodyID body,
-                               const Eigen::Vector3d& com, const Eigen::Vector3d& pos,
+                               const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos,
                                double radius, double length) {
-    add(name, part, dCreateCapsule(0, radius, length), body, com, pos);
+    add(name, part, dCreateCapsule(0, radius, length), body, link_in_body, pos);
 }
 
 void ContactModel::add_sphere(const std::string& name, Part part, dBodyID body,
-                              const Eigen::Vector3d& com, const Eigen::Vector3d& pos,
+                              const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos,
                               double radius) {
-    add(name, part, dCreateSphere(0, radius), body, com, pos);
+    add(name, part, dCreateSphere(0, radius), body, link_in_body, pos);
 }
 
 void ContactModel::collide() {

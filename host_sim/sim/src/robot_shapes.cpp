@@ -12,7 +12,7 @@ void add_coman_shapes(ContactModel& c, const OdeRobot& robot) {
         if (i < 0) throw std::runtime_error(std::string("no body ") + name);
         return i;
     };
-    auto com = [&](int i) { return m.bodies()[i].com; };
+    auto com = [&](int i) { return robot.link_in_body(i); };  // link frame in the ODE body
 
     const double sole = 0.09, toe = 0.13, heel = -0.07, thick = 0.02;
     for (const auto& [name, part] : {std::pair{"RFoot", Part::RightFoot},

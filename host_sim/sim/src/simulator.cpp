@@ -109,9 +109,11 @@ void Simulator::Impl::drive_joints() {
         qdv[j] = robot->qd(static_cast<int>(j));
     }
     stab->update(imu(), qv, qdv);
-    for (size_t i = 0; i < stab->joints().size(); ++i)
-        servo(stab->joints()[i], stab->setpoints()[i], cfg.servo.leg_stiffness,
-              cfg.servo.leg_damping);
+    for (size_t i = 0; i < stab->joints().size(); ++i) {
+        const int j = stab->joints()[i];
+        if (!robot->rigid(j))
+            servo(j, stab->setpoints()[i], cfg.servo.leg_stiffness, cfg.servo.leg_damping);
+    }
     for (int j : hold_joints)
         servo(j, q0[j], cfg.servo.arm_hold_stiffness, cfg.servo.arm_hold_damping);
     for (int k = 0; k < kNumNodes; ++k) {
@@ -166,10 +168,29 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
     Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
     root.translation().z() = -(fk[sole.body] * sole.pose).translation().z();
 
+    // Rigid held joints (SolverConfig::rigid_joints): only joints whose setpoint is constant.
+    s.stab = std::make_unique<Stabilizer>(s.cfg.stabilizer, s.model, s.cfg.posture, s.cfg.step);
+    std::vector<bool> rigid(s.model.joints().size(), false);
+    for (const std::string& name : s.cfg.solver.rigid_joints) {
+        const int j = s.model.joint_index(name);
+        if (j < 0) throw std::invalid_argument("solver.rigid_joints: no joint " + name);
+        bool node = false;
+        for (const char* nj : kNodeJoint) node = node || name == nj;
+        if (node || s.stab->adjusts(j))
+            throw std::invalid_argument("solver.rigid_joints: " + name +
+                                        " is driven (SEA node or stabilizer), it cannot be rigid");
+        rigid[j] = true;
+    }
+    if (s.cfg.solver.quick_iterations < 1)
+        throw std::invalid_argument("solver.quick_iterations must be >= 1");
+
     s.world = dWorldCreate();
+    dWorldSetQuickStepNumIterations(s.world, s.cfg.solver.quick_iterations);
+    dWorldSetQuickStepW(s.world, s.cfg.solver.quick_sor);
     dWorldSetGravity(s.world, 0, 0, -s.cfg.gravity);
     dWorldSetAutoDisableFlag(s.world, 0);
-    s.robot = std::make_unique<OdeRobot>(s.world, s.model, s.q0, root, s.cfg.servo, s.cfg.step);
+    s.robot = std::make_unique<OdeRobot>(s.world, s.model, s.q0, root, s.cfg.servo, s.cfg.step,
+                                         rigid);
     if (s.cfg.fixed_base) {
         s.base_fix = dJointCreateFixed(s.world, 0);
         dJointAttach(s.base_fix, s.robot->body(s.waist), nullptr);
@@ -185,14 +206,15 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
     s.wrist[0] = s.model.frame("r_wrist");
     s.wrist[1] = s.model.frame("l_wrist");
 
-    s.stab = std::make_unique<Stabilizer>(s.cfg.stabilizer, s.model, s.cfg.posture, s.cfg.step);
     for (int k = 0; k < kNumNodes; ++k) {
         s.node_joint[k] = s.model.joint_index(kNodeJoint[k]);
         if (s.node_joint[k] < 0) throw std::runtime_error("model lacks SEA joints");
         s.sea.emplace_back(s.cfg.sea, s.q0[s.node_joint[k]]);
     }
-    for (const char* j : {"RShLat", "RShYaw", "LShLat", "LShYaw"})
-        s.hold_joints.push_back(s.model.joint_index(j));
+    for (const char* j : {"RShLat", "RShYaw", "LShLat", "LShYaw"}) {
+        const int k = s.model.joint_index(j);
+        if (!s.robot->rigid(k)) s.hold_joints.push_back(k);
+    }
 }
 
 Simulator::~Simulator() {
@@ -214,7 +236,14 @@ void Simulator::step() {
     ++s.n;
     s.apply_pushes();   // events and forces stamped with the end-of-step time
     s.contacts->collide();
-    dWorldStep(s.world, s.cfg.step);
+    if (s.cfg.solver.stepper == Stepper::Dantzig)
+        dWorldStep(s.world, s.cfg.step);
+    else {
+        // QuickStep reorders its rows with ODE's one global dRand: seed it from (seed, step) so
+        // a step's result never depends on what else ran in the process before.
+        dRandSetSeed(static_cast<unsigned long>(s.cfg.seed * 0x9E3779B97F4A7C15ull + s.n));
+        dWorldQuickStep(s.world, s.cfg.step);
+    }
     s.robot->sync();
     s.forces = s.contacts->forces();
     const Eigen::Isometry3d pelvis = s.robot->link_pose(s.waist);

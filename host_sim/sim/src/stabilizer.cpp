@@ -64,6 +64,13 @@ Stabilizer::Stabilizer(const StabilizerConfig& c, const RobotModel& m,
     filtered_ = nominal_;
 }
 
+bool Stabilizer::adjusts(int joint) const {
+    for (const Leg& g : legs_)
+        for (int j : {g.hip, g.knee, g.ankle, g.hip_roll, g.ankle_roll})
+            if (j == joint) return true;
+    return false;
+}
+
 int Stabilizer::slot(int joint) const {
     for (size_t i = 0; i < joints_.size(); ++i)
         if (joints_[i] == joint) return static_cast<int>(i);

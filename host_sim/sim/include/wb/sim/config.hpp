@@ -98,6 +98,26 @@ struct PostureConfig {
     double elbow = -0.1;   // off the elbow's 0-rad end stop so the stop is not loaded at rest
 };
 
+// How ODE integrates (README "Step" and "Performance"). dWorldStep solves the constraint LCP
+// exactly (Dantzig: O(rows^3)); dWorldQuickStep runs a pinned number of projected Gauss-Seidel
+// (SOR) sweeps, O(rows x iterations), deterministic (the row shuffle is seeded per step). The
+// default is dWorldStep: QuickStep was measured either inaccurate (SOR 1.0: 22 mrad of pitch
+// error on a 46 mrad push response) or jittery (SOR 1.85: joint-speed noise up to 0.8 rad/s
+// at rest) at the 25 sweeps that would make it ~13x real time (README, test sim_solver).
+enum class Stepper { Dantzig, Quick };
+
+struct SolverConfig {
+    Stepper stepper = Stepper::Dantzig;
+    int quick_iterations = 25;      // pinned PGS sweeps per step (Quick only)
+    double quick_sor = 1.3;         // over-relaxation (ODE's default)
+    // Joints held rigid at the initial posture instead of as stiff servos: their bodies are
+    // merged into one ODE body (6 constraint rows and 6 DOF fewer each). Only joints whose
+    // setpoint never changes in a trial belong here (README "Rigid held joints"); an empty list
+    // is the full 23-joint model.
+    std::vector<std::string> rigid_joints = {"RShLat", "RShYaw", "LShLat", "LShYaw",
+                                             "RHipYaw", "LHipYaw", "WaistSag", "WaistYaw"};
+};
+
 struct ScenarioConfig {
     std::string model_path;        // empty = the packaged 2013 URDF (WB_SIM_DEFAULT_MODEL)
     double step = 0.001;           // [s] fixed ODE step (1 kHz, the board period)
@@ -112,11 +132,13 @@ struct ScenarioConfig {
     ServoConfig servo;
     StabilizerConfig stabilizer;
     PostureConfig posture;
+    SolverConfig solver;
     std::vector<PushConfig> pushes;
 };
 
 // The fully expanded config as TOML-like `key = value` text (written into the trial log).
 std::string describe(const ScenarioConfig& c);
 const char* to_string(PushPoint p);
+const char* to_string(Stepper s);
 
 }  // namespace wb::sim

@@ -12,7 +12,7 @@
 // leaving it out removes a class of spurious contacts at the joints (documented in README).
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <ode/ode.h>
 #include <string>
@@ -62,14 +62,16 @@ public:
     ContactModel& operator=(const ContactModel&) = delete;
 
     // Shapes: box (sx, sy, sz) / capsule (radius, cylinder length along the link z) / sphere,
-    // centred at `pos` in the link frame of a body whose COM is `com` (ODE body origin).
-    void add_box(const std::string& name, Part part, dBodyID body, const Eigen::Vector3d& com,
+    // centred at `pos` in a link frame, axes along the link axes; `link_in_body` is that link's
+    // frame in the ODE body's frame (OdeRobot::link_in_body: translate(-com) for an unmerged
+    // link, whose ODE body origin is its COM).
+    void add_box(const std::string& name, Part part, dBodyID body, const Eigen::Isometry3d& link_in_body,
                  const Eigen::Vector3d& pos, const Eigen::Vector3d& size);
     void add_capsule(const std::string& name, Part part, dBodyID body,
-                     const Eigen::Vector3d& com, const Eigen::Vector3d& pos, double radius,
+                     const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos, double radius,
                      double length);
     void add_sphere(const std::string& name, Part part, dBodyID body,
-                    const Eigen::Vector3d& com, const Eigen::Vector3d& pos, double radius);
+                    const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos, double radius);
 
     void collide();                 // before dWorldStep: creates this step's contact joints
     ContactForces forces() const;   // after dWorldStep: from the feedback storage
@@ -78,7 +80,7 @@ public:
 
 private:
     void add(const std::string& name, Part part, dGeomID g, dBodyID body,
-             const Eigen::Vector3d& com, const Eigen::Vector3d& pos);
+             const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos);
 
     struct Record {
         Part part;

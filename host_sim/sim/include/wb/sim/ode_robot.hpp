@@ -11,6 +11,12 @@
 // this order makes the ODE angle, rate and torque the URDF's (child about +axis w.r.t. parent).
 // The drive is a separate joint because ODE merges a hinge's own motor with its limit row at a
 // stop ("fudge factor"), and the elbow rests near its 0-rad stop.
+//
+// Rigid joints (optional, SolverConfig::rigid_joints): a joint marked rigid has no ODE joint;
+// its child body is merged into its parent's ODE body at the joint's initial angle (mass,
+// COM and inertia composed; the ODE body's axes are the group root link's, origin at the group
+// COM). q() stays the initial angle, qd() 0, drive_torque() 0; link poses of merged links are
+// the group body's pose times a constant offset (link_in_body()).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -25,16 +31,23 @@ namespace wb::sim {
 class OdeRobot {
 public:
     // Builds the robot in `world` at joint angles q0 with the root (pelvis) link at `root`.
+    // rigid: per model joint, true = merged rigidly at q0 (empty: none).
     OdeRobot(dWorldID world, const RobotModel& model, const std::vector<double>& q0,
-             const Eigen::Isometry3d& root, const ServoConfig& servo, double step);
+             const Eigen::Isometry3d& root, const ServoConfig& servo, double step,
+             const std::vector<bool>& rigid = {});
     ~OdeRobot();
     OdeRobot(const OdeRobot&) = delete;
     OdeRobot& operator=(const OdeRobot&) = delete;
 
     const RobotModel& model() const { return model_; }
     int num_joints() const { return static_cast<int>(hinges_.size()); }
-    dBodyID body(int i) const { return bodies_[i]; }
-    dJointID hinge(int j) const { return hinges_[j]; }
+    // The ODE body carrying model body i (shared by the links of one rigid group).
+    dBodyID body(int i) const { return bodies_[group_[i]]; }
+    // Model link i's frame in its ODE body's frame (translate(-com) for an unmerged body).
+    const Eigen::Isometry3d& link_in_body(int i) const { return link_in_body_[i]; }
+    int num_ode_bodies() const { return static_cast<int>(bodies_.size()); }
+    dJointID hinge(int j) const { return hinges_[j]; }  // nullptr for a rigid joint
+    bool rigid(int j) const { return hinges_[j] == nullptr; }
 
     // Joint angle, continuous (unwrapped across ODE's +-pi), and rate; updated by sync().
     double q(int j) const { return q_[j]; }
@@ -58,8 +71,11 @@ public:
 private:
     const RobotModel& model_;
     dJointGroupID fixed_group_;
-    std::vector<dBodyID> bodies_;
-    std::vector<dJointID> hinges_, drives_;
+    std::vector<dBodyID> bodies_;          // ODE bodies (one per rigid group)
+    std::vector<double> body_mass_;        // per ODE body
+    std::vector<int> group_;               // model body -> ODE body
+    std::vector<Eigen::Isometry3d> link_in_body_;  // per model body
+    std::vector<dJointID> hinges_, drives_;  // per model joint; nullptr when rigid
     std::vector<dJointFeedback> drive_feedback_;  // sized once: ODE keeps the pointers
     std::vector<double> q_, qd_;
     std::vector<dJointID> blocks_;

@@ -44,6 +44,8 @@ public:
     const std::vector<int>& joints() const { return joints_; }
     const std::vector<double>& setpoints() const { return setpoint_; }  // per joints()
     const std::vector<double>& nominal() const { return nominal_; }
+    // Whether update() ever moves joint's setpoint off its nominal (waist and hip yaw: never).
+    bool adjusts(int joint) const;
     void update(const ImuReading& imu, const std::vector<double>& q,
                 const std::vector<double>& qd);
 

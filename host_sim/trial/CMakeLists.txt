@@ -1,0 +1,32 @@
+# Lockstep trial runner (host_sim/trial/README.md): the simulation closed around the joint boards.
+#   wb_trial   Lockstep (sim <-> PlantLink <-> CanMaster, one tick at a time), RobotBusSync,
+#              TrajectoryWriter
+#   wb-sim     the executable (--help), in ${CMAKE_BINARY_DIR}/bin
+# Tests (ctest label sim, sources in tests/sim): sim_lockstep (C++), pytest_sim_vcan (in-process
+# against vcan in the QEMU guest; label vcan too).
+if(NOT TARGET wb_sim)
+  message(FATAL_ERROR "host_sim/trial needs host_sim/sim (list sim before trial)")
+endif()
+
+add_library(wb_trial STATIC src/lockstep.cpp)
+target_include_directories(wb_trial PUBLIC include)
+target_link_libraries(wb_trial PUBLIC wb_sim wb_host_can)
+
+add_executable(wb-sim src/wb_sim_main.cpp)
+target_link_libraries(wb-sim wb_trial wb_socketcan)
+set_target_properties(wb-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+set(WB_TRIAL_TESTS ${WB_ROOT}/tests/sim)
+add_executable(test_sim_lockstep ${WB_TRIAL_TESTS}/test_sim_lockstep.cpp)
+target_include_directories(test_sim_lockstep PRIVATE ${WB_TRIAL_TESTS})
+target_link_libraries(test_sim_lockstep wb_trial)
+add_test(NAME sim_lockstep COMMAND test_sim_lockstep)
+set_tests_properties(sim_lockstep PROPERTIES TIMEOUT 120 LABELS sim)
+
+# In-process against vcan (QEMU guest where the kernel has no CAN): byte-identical trajectories.
+# Label vcan only (not sim): it boots a guest (~30 s), the sim label stays quick.
+add_test(NAME pytest_sim_vcan
+         COMMAND ${WB_PYTHON} -m pytest -q ${WB_ROOT}/tests/sim/test_sim_vcan.py)
+set_tests_properties(pytest_sim_vcan PROPERTIES
+  ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+  TIMEOUT 900 LABELS vcan)

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# One wb-sim run over SocketCAN, inside tools/vcan/vcan-run: four armjoint-board processes on
+# vcan0 (robot bus) and vcan1 (plant bus), then wb-sim --transport vcan with the given options.
+# Usage: run_sim_vcan.sh OUT_DIR BIN_DIR [wb-sim options...]
+set -u
+out="$1"
+bin="$2"
+shift 2
+mkdir -p "$out"
+pids=()
+for n in 1 2 3 4; do
+  "$bin/armjoint-board" --node "$n" --stats "$out/board$n.json" 2> "$out/board$n.log" &
+  pids+=($!)
+done
+sleep 1 # the boards bind their sockets before the first sensor frame
+"$bin/wb-sim" --transport vcan --bus vcan0 --plant vcan1 "$@" > "$out/wb-sim.json" 2> "$out/wb-sim.log"
+rc=$?
+kill -TERM "${pids[@]}" 2> /dev/null
+wait "${pids[@]}" 2> /dev/null
+exit $rc
