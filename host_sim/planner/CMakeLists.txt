@@ -46,7 +46,7 @@ set(WB_PLANNER_TESTS ${WB_ROOT}/tests/planner)
 foreach(t planner_unit planner_solve planner_trigger planner_contact_alpha
           planner_arm_planner)
   add_executable(test_${t} ${WB_PLANNER_TESTS}/test_${t}.cpp)
-  target_include_directories(test_${t} PRIVATE ${WB_PLANNER_TESTS})
+  target_include_directories(test_${t} PRIVATE ${WB_ROOT}/tests/support)
   target_link_libraries(test_${t} wb_planner)
   add_test(NAME ${t} COMMAND test_${t})
   set_tests_properties(${t} PROPERTIES TIMEOUT 600)

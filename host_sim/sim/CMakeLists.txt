@@ -38,7 +38,7 @@ set_target_properties(sim-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 set(WB_SIM_TESTS ${WB_ROOT}/tests/sim)
 foreach(t model freefall sea stand push solver lcm)
   add_executable(test_sim_${t} ${WB_SIM_TESTS}/test_sim_${t}.cpp)
-  target_include_directories(test_sim_${t} PRIVATE ${WB_SIM_TESTS})
+  target_include_directories(test_sim_${t} PRIVATE ${WB_ROOT}/tests/support)
   target_link_libraries(test_sim_${t} wb_sim)
   add_test(NAME sim_${t} COMMAND test_sim_${t})
   set_tests_properties(sim_${t} PROPERTIES TIMEOUT 120 LABELS sim)

@@ -18,7 +18,7 @@ set_target_properties(wb-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 set(WB_TRIAL_TESTS ${WB_ROOT}/tests/sim)
 add_executable(test_sim_lockstep ${WB_TRIAL_TESTS}/test_sim_lockstep.cpp)
-target_include_directories(test_sim_lockstep PRIVATE ${WB_TRIAL_TESTS})
+target_include_directories(test_sim_lockstep PRIVATE ${WB_ROOT}/tests/support)
 target_link_libraries(test_sim_lockstep wb_trial)
 add_test(NAME sim_lockstep COMMAND test_sim_lockstep)
 set_tests_properties(sim_lockstep PROPERTIES TIMEOUT 120 LABELS sim)

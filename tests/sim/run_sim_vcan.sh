@@ -7,14 +7,9 @@ out="$1"
 bin="$2"
 shift 2
 mkdir -p "$out"
-pids=()
-for n in 1 2 3 4; do
-  "$bin/armjoint-board" --node "$n" --stats "$out/board$n.json" 2> "$out/board$n.log" &
-  pids+=($!)
-done
-sleep 1 # the boards bind their sockets before the first sensor frame
+source "$(dirname "$0")/../vcan/boards.sh"
+start_boards "$out" "$bin"
 "$bin/wb-sim" --transport vcan --bus vcan0 --plant vcan1 "$@" > "$out/wb-sim.json" 2> "$out/wb-sim.log"
 rc=$?
-kill -TERM "${pids[@]}" 2> /dev/null
-wait "${pids[@]}" 2> /dev/null
+stop_boards
 exit $rc

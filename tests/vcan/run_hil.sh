@@ -10,15 +10,10 @@ mkdir -p "$out"
 # backlog (under TCG it runs far behind the traffic; killing it would lose the tail).
 candump -r 16777216 -T 3000 -L vcan0 vcan1 > "$out/candump.log" &
 dump=$!
-pids=()
-for n in 1 2 3 4; do
-  "$bin/armjoint-board" --node "$n" --stats "$out/board$n.json" 2> "$out/board$n.log" &
-  pids+=($!)
-done
-sleep 1 # the boards bind their sockets before the first sensor frame
+source "$(dirname "$0")/boards.sh"
+start_boards "$out" "$bin"
 "$bin/hil_master" > "$out/master.log" 2>&1
 rc=$?
-kill -TERM "${pids[@]}" 2> /dev/null
-wait "${pids[@]}" 2> /dev/null
+stop_boards
 wait "$dump" 2> /dev/null
 exit $rc

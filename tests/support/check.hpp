@@ -1,10 +1,11 @@
-// check.hpp - the assertion harness of the planner's C++ tests (header-only).
+// check.hpp - the assertion harness of the C++ test programs (planner, simulation), header-only.
 //
-// Same output shape as tests/support/check.h (the C harness): a failing CHECK prints the
-// expression and its numbers, the runner ends with "N passed, N failed" and exits non-zero on
-// failure. C++ so that Eigen values can be printed.
+// Same output shape as tests/support/check.h (the C harness): each case prints "ok" or "FAIL"
+// with its wall time, a failing CHECK prints the expression and its numbers, and the program
+// ends with "<suite>: N passed, N failed" and a non-zero exit status on failure.
 #pragma once
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -27,13 +28,15 @@ inline int& failed() {
 
 inline void run(const char* name, const std::function<void()>& fn) {
     const int before = failures();
+    const auto t0 = std::chrono::steady_clock::now();
     fn();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (failures() == before) {
         ++passed();
-        std::printf("ok   %s\n", name);
+        std::printf("ok   %s (%.2f s)\n", name, s);
     } else {
         ++failed();
-        std::printf("FAIL %s\n", name);
+        std::printf("FAIL %s (%.2f s)\n", name, s);
     }
     std::fflush(stdout);
 }
