@@ -48,7 +48,7 @@ FWB_APP_SRCS := $(FW)/app/wb_board.c $(FW)/protocol/wb_codec.c
 FWB_PORT_SRCS := $(FWB_PORT)/stm32_rcc.c $(FWB_PORT)/stm32_gpio.c $(FWB_PORT)/stm32_tim.c \
                  $(FWB_PORT)/stm32_spi.c $(FWB_PORT)/stm32_abs_encoder.c $(FWB_PORT)/stm32_can.c \
                  $(FWB_PORT)/stm32_iwdg.c $(FWB_PORT)/stm32_fault.c $(FWB_PORT)/stm32_stack.c \
-                 $(FWB_PORT)/stm32_libc.c
+                 $(FWB_PORT)/stm32_libc.c $(FWB_PORT)/stm32_startup.c
 # No newlib at all (no stdio, no start files): libgcc only, for the 64-bit division helpers.
 FWB_LDFLAGS := -nostdlib -nostartfiles -Wl,--gc-sections -Wl,--fatal-warnings \
                -L$(FWB_DIR)/common

@@ -17,18 +17,11 @@
 #include "stm32_core.h"
 #include "stm32_fault.h"
 #include "stm32_regs.h"
-#include "stm32_stack.h"
+#include "stm32_startup.h"
 
 /* Linker-script symbols (boards/common/joint_image.ld). */
 extern uint32_t _estack[];
-extern uint32_t _sstack[];
-extern uint32_t _sidata[];
-extern uint32_t _sdata[];
-extern uint32_t _edata[];
-extern uint32_t _sbss[];
-extern uint32_t _ebss[];
 
-int main(void);
 void Reset_Handler(void);
 void Default_Handler(void);
 
@@ -268,33 +261,12 @@ void Reset_Handler(void)
     stm32_dsb();
     stm32_isb();
 #endif
-    STM32_SCB->VTOR = (uint32_t)(uintptr_t)&g_vector_table;
-
-    /* .data initializers from flash, then .bss to zero (word loops bounded by the linker
-     * symbols; volatile so the compiler does not replace them by library calls). */
-    /* Word counts from the addresses as integers: the symbols are distinct objects to C. */
-    uintptr_t data_words = ((uintptr_t)_edata - (uintptr_t)_sdata) / sizeof(uint32_t);
-    uintptr_t bss_words = ((uintptr_t)_ebss - (uintptr_t)_sbss) / sizeof(uint32_t);
-    volatile uint32_t *data = _sdata, *bss = _sbss;
-    for (uintptr_t i = 0u; i < data_words; ++i) {
-        data[i] = _sidata[i];
-    }
-    for (uintptr_t i = 0u; i < bss_words; ++i) {
-        bss[i] = 0u;
-    }
-
-    /* Paint the stack region below the current frame (see stm32_stack.h). */
-    uintptr_t sp = stm32_get_msp();
-    for (volatile uint32_t *p = _sstack; (uintptr_t)p + 64u < sp; ++p) {
-        *p = STM32_STACK_PAINT;
-    }
-
-    (void)main(); /* never returns */
-    stm32_system_reset();
+    stm32_startup_run(&g_vector_table);
 }
 
 /* Hands the stacked exception frame (MSP or PSP, from EXC_RETURN bit 2) and EXC_RETURN to the
- * C fault recorder. Naked: no prologue, so the stack pointer is the frame's address. */
+ * C fault recorder. Naked: no prologue, so the stack pointer is the frame's address. (Defined
+ * here, not shared: the weak IRQ aliases above need their target in this translation unit.) */
 __attribute__((naked)) void Default_Handler(void)
 {
     __asm__ volatile("tst lr, #4\n\t"
