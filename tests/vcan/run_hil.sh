@@ -6,14 +6,28 @@ out="$1"
 bin="$2"
 mkdir -p "$out"
 # A large socket buffer (-r, needs CAP_NET_ADMIN: root in the guest) so a slow logger drops
-# nothing, and -T: candump exits by itself 3 s after the last frame, once it has drained its
-# backlog (under TCG it runs far behind the traffic; killing it would lose the tail).
-candump -r 16777216 -T 3000 -L vcan0 vcan1 > "$out/candump.log" &
+# nothing. Under TCG candump runs far behind the traffic, so at the end it is stopped only once
+# its log has stopped growing (it has drained its backlog): killing it earlier loses the tail.
+candump -r 16777216 -L vcan0 vcan1 > "$out/candump.log" &
 dump=$!
 source "$(dirname "$0")/boards.sh"
 start_boards "$out" "$bin"
 "$bin/hil_master" > "$out/master.log" 2>&1
 rc=$?
 stop_boards
+last=-1
+stable=0
+for _ in $(seq 1 120); do # at most 60 s; done when the size holds for two readings (1 s)
+  size=$(stat -c %s "$out/candump.log")
+  if [[ "$size" == "$last" ]]; then
+    stable=$((stable + 1))
+    ((stable >= 2)) && break
+  else
+    stable=0
+  fi
+  last=$size
+  sleep 0.5
+done
+kill -TERM "$dump" 2> /dev/null
 wait "$dump" 2> /dev/null
 exit $rc
