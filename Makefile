@@ -1,5 +1,5 @@
 # Entry point of the project. Every target first runs the idempotent set-up step.
-#   make            build the host side (build/host: core libraries, tests; later sim/planner)
+#   make            build the host side (build/host: firmware libraries, sim, planner, tests)
 #   make firmware   build the flashable images, the manifest, and the on-target test images
 #   make test       set up, build everything, run every test (ctest)
 #   make hil        the scripted HIL session over vcan (boards + master + plant stand-in)
