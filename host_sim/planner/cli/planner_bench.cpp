@@ -97,11 +97,9 @@ int main(int argc, char** argv) {
     std::string line;
     for (int n = 1; std::getline(in, line); ++n) {
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        FlatObject fields;
         std::string error;
         Request req;
-        if (!parse_flat_object(line, &fields, &error) ||
-            !request_from_fields(fields, &req, &error)) {
+        if (!request_from_line(line, &req, &error)) {
             std::cerr << "planner-bench: line " << n << ": " << error << '\n';
             return 1;
         }

@@ -101,11 +101,9 @@ int run_batch() {
     while (std::getline(std::cin, line)) {
         ++line_no;
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        FlatObject fields;
         std::string error;
         Request req;
-        if (!parse_flat_object(line, &fields, &error) ||
-            !request_from_fields(fields, &req, &error)) {
+        if (!request_from_line(line, &req, &error)) {
             std::cout << error_to_json(error, req.id_json, line_no) << '\n';
             std::cerr << "planner-solve: line " << line_no << ": " << error << '\n';
             ++rejected;

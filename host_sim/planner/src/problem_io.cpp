@@ -239,4 +239,9 @@ std::string error_to_json(const std::string& message, const std::string& id_json
     return w.str();
 }
 
+bool request_from_line(const std::string& line, Request* out, std::string* error) {
+    FlatObject fields;
+    return parse_flat_object(line, &fields, error) && request_from_fields(fields, out, error);
+}
+
 }  // namespace wb::planner

@@ -35,6 +35,8 @@ struct Request {
 
 // Builds and validates the request; false with *error naming the field on any problem.
 bool request_from_fields(const FlatObject& fields, Request* out, std::string* error);
+// One line of the --batch / benchmark input: the flat JSON object, then its fields.
+bool request_from_line(const std::string& line, Request* out, std::string* error);
 
 // One JSON object (one line) with the result and the problem data needed to plot it.
 std::string result_to_json(const Request& request, const Result& result);
