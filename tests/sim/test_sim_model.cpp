@@ -57,6 +57,18 @@ void inertia_rotation() {
     CHECK_NEAR(b.inertia(1, 2), b.inertia(2, 1), 0);
 }
 
+// Largest difference between the ODE link poses and the model's forward kinematics
+// (translation in m, rotation matrix entries), over every link.
+double worst_pose_error(const OdeRobot& r, const std::vector<Eigen::Isometry3d>& fk) {
+    double worst = 0;
+    for (size_t i = 0; i < fk.size(); ++i) {
+        const Eigen::Isometry3d t = r.link_pose(static_cast<int>(i));
+        worst = std::max(worst, (t.translation() - fk[i].translation()).norm());
+        worst = std::max(worst, (t.linear() - fk[i].linear()).norm());
+    }
+    return worst;
+}
+
 // ODE bodies: mass and inertia as in the model; hinge angles read the posture back with the URDF
 // sign; link poses agree with the model's forward kinematics.
 void ode_build() {
@@ -73,18 +85,14 @@ void ode_build() {
         for (size_t j = 0; j < q.size(); ++j)
             CHECK_NEAR(dJointGetHingeAngle(r.hinge(static_cast<int>(j))), q[j], 1e-9);
         const std::vector<Eigen::Isometry3d> fk = m.forward_kinematics(q, root);
-        double worst = 0;
+        CHECK_LE(worst_pose_error(r, fk), 1e-9);
         for (size_t i = 0; i < fk.size(); ++i) {
-            const Eigen::Isometry3d t = r.link_pose(static_cast<int>(i));
-            worst = std::max(worst, (t.translation() - fk[i].translation()).norm());
-            worst = std::max(worst, (t.linear() - fk[i].linear()).norm());
             dMass dm;
             dBodyGetMass(r.body(static_cast<int>(i)), &dm);
             CHECK_NEAR(dm.mass, m.bodies()[i].mass, 1e-12);
             CHECK_NEAR(dm.I[1], m.bodies()[i].inertia(0, 1), 1e-15);
             CHECK_NEAR(dm.c[0], 0, 0);  // body origin at the COM
         }
-        CHECK_LE(worst, 1e-9);
         // Hinge axes in the world are the URDF axes carried by the parent's pose.
         for (size_t j = 0; j < q.size(); ++j) {
             const Joint& jt = m.joints()[j];
@@ -133,13 +141,7 @@ void ode_build_rigid() {
         OdeRobot r(w, m, q, root, sc, 0.001, rigid);
         CHECK(r.num_ode_bodies() == static_cast<int>(m.bodies().size()) - 8);
         const std::vector<Eigen::Isometry3d> fk = m.forward_kinematics(q, root);
-        double worst = 0;
-        for (size_t i = 0; i < fk.size(); ++i) {
-            const Eigen::Isometry3d t = r.link_pose(static_cast<int>(i));
-            worst = std::max(worst, (t.translation() - fk[i].translation()).norm());
-            worst = std::max(worst, (t.linear() - fk[i].linear()).norm());
-        }
-        CHECK_LE(worst, 1e-9);
+        CHECK_LE(worst_pose_error(r, fk), 1e-9);
         for (size_t j = 0; j < q.size(); ++j) {
             CHECK(r.rigid(static_cast<int>(j)) == rigid[j]);
             if (!rigid[j]) CHECK_NEAR(dJointGetHingeAngle(r.hinge(static_cast<int>(j))), q[j], 1e-9);
