@@ -6,7 +6,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
 
-set(WB_LCM_TYPES robot_state_t push_event_t trial_config_t)
+set(WB_LCM_TYPES robot_state_t push_event_t trial_config_t arm_plan_t alpha_t planner_event_t
+                 planner_status_t)
 set(gen ${CMAKE_CURRENT_BINARY_DIR})
 set(WB_LCMTYPES_PYTHON_DIR ${gen}/python CACHE INTERNAL "generated LCM Python package root")
 

@@ -22,6 +22,20 @@ namespace {
 
 constexpr const char* kNodeJoint[kNumNodes] = {"RShSag", "RElbj", "LShSag", "LElbj"};
 
+// URDF links whose origins are the stick-figure points (stick_point_names(), same order):
+// a link's origin is its parent joint's centre.
+constexpr const char* kStickLinks[] = {
+    "r_sole", "RFoot", "RLowLeg", "RThighUpLeg", "RShp", "RElb", "r_wrist",
+    "l_sole", "LFoot", "LLowLeg", "LThighUpLeg", "LShp", "LElb", "l_wrist",
+    "Waist", "DWYTorso"};
+
+// A link with a body of its own, or a fixed frame merged into one, as a point holder.
+Frame link_frame(const RobotModel& m, const std::string& link) {
+    const int b = m.body_index(link);
+    if (b >= 0) return Frame{link, b, Eigen::Isometry3d::Identity()};
+    return m.frame(link);
+}
+
 // ODE's global state: initialised once per process and left up (dCloseODE at exit would race
 // with any Simulator still alive in a static).
 void init_ode_once() {
@@ -74,6 +88,7 @@ struct Simulator::Impl {
     Eigen::Vector3d shoulder0;
     std::array<int, 2> shoulder_joint{};
     Frame wrist[2];
+    std::vector<Frame> stick;  // stick_point_names() order
     ContactForces forces;
     FallDetector fall;
     std::vector<PushEvent> events;
@@ -205,6 +220,7 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
     add_coman_shapes(*s.contacts, *s.robot);
     s.wrist[0] = s.model.frame("r_wrist");
     s.wrist[1] = s.model.frame("l_wrist");
+    for (const char* link : kStickLinks) s.stick.push_back(link_frame(s.model, link));
 
     for (int k = 0; k < kNumNodes; ++k) {
         s.node_joint[k] = s.model.joint_index(kNodeJoint[k]);
@@ -262,6 +278,14 @@ SimState Simulator::sense() const {
     return st;
 }
 
+const std::vector<std::string>& stick_point_names() {
+    static const std::vector<std::string> names = {
+        "r_sole", "r_ankle", "r_knee", "r_hip", "r_shoulder", "r_elbow", "r_wrist",
+        "l_sole", "l_ankle", "l_knee", "l_hip", "l_shoulder", "l_elbow", "l_wrist",
+        "waist", "torso"};
+    return names;
+}
+
 RobotTruth Simulator::truth() const {
     const Impl& s = *p_;
     RobotTruth r;
@@ -292,6 +316,8 @@ RobotTruth Simulator::truth() const {
     for (int i = 0; i < 2; ++i) r.hand[i] = s.robot->point(s.wrist[i].body, s.wrist[i].pose.translation());
     r.contacts = s.forces;
     r.fall = s.fall.status();
+    r.points.reserve(s.stick.size());
+    for (const Frame& f : s.stick) r.points.push_back(s.robot->point(f.body, f.pose.translation()));
     return r;
 }
 

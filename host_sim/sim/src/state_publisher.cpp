@@ -58,6 +58,11 @@ wallbrace::robot_state_t make_state_message(const Simulator& sim, int64_t seq) {
         put3(m.foot_force[i], f.floor[feet[i]] + f.wall[feet[i]]);
     }
     put3(m.trunk_wall_force, f.wall[static_cast<int>(Part::Trunk)]);
+    m.num_points = static_cast<int32_t>(t.points.size());
+    m.point_names = stick_point_names();
+    m.points.resize(t.points.size());
+    for (size_t i = 0; i < t.points.size(); ++i)
+        m.points[i] = {t.points[i].x(), t.points[i].y(), t.points[i].z()};
     m.fallen = t.fall.fallen;
     return m;
 }

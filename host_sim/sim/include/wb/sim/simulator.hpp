@@ -55,7 +55,13 @@ struct RobotTruth {
     ContactForces contacts;
     std::array<double, kNumNodes> motor_angle{}, motor_torque{};  // SEA motor side
     FallStatus fall;
+    // Stick-figure points (world): link origins = joint centres, in stick_point_names() order.
+    std::vector<Eigen::Vector3d> points;
 };
+
+// Names of RobotTruth::points: per side (r_, l_) sole, ankle, knee, hip, shoulder, elbow,
+// wrist, then waist (pelvis) and torso (chest).
+const std::vector<std::string>& stick_point_names();
 
 class Simulator {
 public:
