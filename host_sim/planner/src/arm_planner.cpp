@@ -46,6 +46,7 @@ void ArmPlanner::optimize(double t) {
   contact_.clear();
   for (int arm = 0; arm < 2; ++arm) {
     contact_.emplace_back(p.arm, r.k_c, cfg_.k_cd, cfg_.wall_distance, cfg_.wall_mu, ap);
+    contact_.back().set_target(r.hand);
   }
 }
 

@@ -74,12 +74,14 @@ StatePublisher::StatePublisher(lcm::LCM& lcm, double rate_hz, Channels ch)
     if (period_us_ < 1) throw std::invalid_argument("publish rate above 1 MHz");
 }
 
-void StatePublisher::publish_config(const Simulator& sim) {
+void StatePublisher::publish_config(const Simulator& sim, const std::string& trial_text) {
     const ScenarioConfig& c = sim.config();
     wallbrace::trial_config_t m{};
     m.utime = to_us(sim.time());
     m.seq = config_seq_++;
-    m.config_text = describe(c);
+    m.config_text = trial_text.empty() ? describe(c)
+                                       : trial_text + "\n# simulation (wb::sim::describe)\n" +
+                                             describe(c);
     m.wall_distance = c.wall.distance;
     m.wall_incline = c.wall.incline;
     m.wall_friction = c.wall.friction;
@@ -110,6 +112,7 @@ bool StatePublisher::on_step(const Simulator& sim) {
     if (now < next_us_) return false;
     const wallbrace::robot_state_t m = make_state_message(sim, state_seq_++);
     lcm_.publish(ch_.state, &m);
+    if (hook_) hook_(m);
     while (next_us_ <= now) next_us_ += period_us_;
     return true;
 }

@@ -69,26 +69,22 @@ void RobotBusSync::sync() {
     }
 }
 
-// ---- Lockstep ------------------------------------------------------------------------------
+// ---- HoldMaster ----------------------------------------------------------------------------
 
-Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, CanMaster& master, const ArmHold& hold,
-                   RobotBusSync* sync)
-    : sim_(sim), plant_(plant), master_(master), hold_(hold), sync_(sync) {
-    for (int n : plant_.nodes())
-        if (n < 1 || n > sim::kNumNodes) throw std::invalid_argument("Lockstep: node id");
+HoldMaster::HoldMaster(sim::Simulator& sim, CanMaster& master, std::vector<int> nodes,
+                       const ArmHold& hold)
+    : sim_(sim), master_(master), nodes_(std::move(nodes)), hold_(hold) {
     const sim::SimState s = sim_.sense();
     const sim::SeaConfig& c = sim_.config().sea;
     for (int k = 0; k < sim::kNumNodes; ++k)
         target_.push_back(
             sim::counts_to_angle(s.node[k].link_counts, c.link_counts_per_rev, c.link_offset));
-    sensors_.resize(plant_.nodes().size());
 }
 
-void Lockstep::tick() {
-    // 1. the master's traffic of this tick
-    if (tick_ == hold_.enable_tick) master_.enable();
-    if (tick_ > hold_.enable_tick && tick_ % hold_.setpoint_div == 0) {
-        for (int n : plant_.nodes()) {
+void HoldMaster::before_tick(uint32_t tick) {
+    if (tick == hold_.enable_tick) master_.enable();
+    if (tick > hold_.enable_tick && tick % hold_.setpoint_div == 0) {
+        for (int n : nodes_) {
             JointSetpoint sp;
             sp.q_d = target_[n - 1];
             sp.k_qi = hold_.k_qi;
@@ -97,6 +93,39 @@ void Lockstep::tick() {
             master_.send_setpoint(n, sp);
         }
     }
+}
+
+void HoldMaster::after_step(uint32_t) { master_.poll(sim_.time()); }
+
+// ---- Lockstep ------------------------------------------------------------------------------
+
+Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, TickHooks& hooks, RobotBusSync* sync)
+    : sim_(sim), plant_(plant), hooks_(&hooks), sync_(sync) {
+    for (int n : plant_.nodes())
+        if (n < 1 || n > sim::kNumNodes) throw std::invalid_argument("Lockstep: node id");
+    sensors_.resize(plant_.nodes().size());
+}
+
+Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, CanMaster& master, const ArmHold& hold,
+                   RobotBusSync* sync)
+    : sim_(sim),
+      plant_(plant),
+      own_hooks_(std::make_unique<HoldMaster>(sim, master, plant.nodes(), hold)),
+      hooks_(own_hooks_.get()),
+      sync_(sync) {
+    for (int n : plant_.nodes())
+        if (n < 1 || n > sim::kNumNodes) throw std::invalid_argument("Lockstep: node id");
+    sensors_.resize(plant_.nodes().size());
+}
+
+double Lockstep::hold_target(int node) const {
+    if (!own_hooks_) throw std::logic_error("Lockstep: no stand-in master");
+    return own_hooks_->target(node);
+}
+
+void Lockstep::tick() {
+    // 1. the master's traffic of this tick
+    hooks_->before_tick(tick_);
     // 2. every board has it before its sensor frame
     if (sync_) sync_->sync();
     // 3. sensors -> boards -> torques
@@ -106,9 +135,9 @@ void Lockstep::tick() {
         sensors_[i] = {s.node[nodes[i] - 1].motor_counts, s.node[nodes[i] - 1].link_counts};
     cmd_ = plant_.exchange(tick_, sensors_);
     for (size_t i = 0; i < nodes.size(); ++i) sim_.set_motor_torque(nodes[i], cmd_[i].tau_m);
-    // 4. physics, 5. the master reads what came back
+    // 4. physics, 5. the master side after the step
     sim_.step();
-    master_.poll(sim_.time());
+    hooks_->after_step(tick_);
     ++tick_;
 }
 

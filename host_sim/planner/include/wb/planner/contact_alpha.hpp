@@ -1,10 +1,17 @@
 // contact_alpha.hpp - alpha scaling as it runs on the robot: contact detection and eq. 20-23
 // from the boards' joint telemetry, never from simulation ground truth.
 //
-// Contact rule (from the hand's motion): the hand, placed by forward kinematics of the measured
-// link angles, is within wall_tol of the wall line x = mu z + rho AND has stopped approaching it
-// (its speed toward the wall below speed_tol) for hold_s. A hand passing near the wall at speed
-// is not in contact; a hand the wall has stopped is. The hand position at that moment is the
+// Contact rule (from the hand's motion): the hand is placed by forward kinematics of the measured
+// link angles, in the shoulder frame (it moves with the trunk). Contact is either
+//   (a) the wall stopped the hand short of its planned position: after the hand has approached
+//       its target (set_target: the eq. 19 hand position) at more than approach_min, its speed
+//       toward the target stays below speed_tol for hold_s while it is still more than stop_tol
+//       from it. This is the case of a falling robot: the trunk has moved toward the wall since
+//       the plan, so the wall meets the hand before the planned posture is reached;
+//   (b) the hand is within wall_tol of the planned wall line x = mu z + rho and has stopped
+//       approaching it (speed toward the wall below speed_tol) for hold_s.
+// A hand passing near the wall at speed is not in contact; a hand that reaches its target in the
+// air (wall farther than planned) is not either. The hand position at that moment is the
 // contact point p0; from then on each cycle dp = p - p0 and alpha = eq. 22 (alpha_scaling),
 // which the caller sends to the arm's boards as one group frame (eq. 24 runs on the board).
 // Before contact alpha is 1 (the optimized stiffness itself).
@@ -16,9 +23,11 @@
 namespace wb::planner {
 
 struct ContactParams {
-    double wall_tol = 0.01;   // m
-    double speed_tol = 0.05;  // m/s toward the wall
-    double hold_s = 0.02;     // s
+    double wall_tol = 0.01;     // m
+    double speed_tol = 0.05;    // m/s toward the wall (b) or the target (a)
+    double hold_s = 0.02;       // s
+    double stop_tol = 0.03;     // m (a): above the arm's gravity sag at k_q 60 Nm/rad (~1.5 cm)
+    double approach_min = 0.1;  // m/s (a): the hand was really moving toward its target
 };
 
 class ContactAlpha {
@@ -29,6 +38,8 @@ class ContactAlpha {
   // One cycle at sim time t with the measured URDF angles [ShSag, Elbj]; returns the alpha to
   // send. Call at >= 200 Hz.
   double update(double t, const Vec2& urdf_angles);
+  // The planned hand position (shoulder frame); enables rule (a).
+  void set_target(const Vec2& hand) { target_ = hand, have_target_ = true; }
 
   bool in_contact() const { return contact_; }
   double contact_time() const { return contact_t_; }
@@ -45,8 +56,9 @@ class ContactAlpha {
   double rho_, mu_;
   AlphaParams ap_;
   ContactParams cp_;
-  bool contact_ = false, have_prev_ = false;
-  double contact_t_ = -1, still_since_ = -1, prev_t_ = 0, prev_d_ = 0;
+  bool contact_ = false, have_prev_ = false, have_target_ = false, approached_ = false;
+  double contact_t_ = -1, still_since_ = -1, prev_t_ = 0, prev_d_ = 0, prev_dt_ = 0;
+  Vec2 target_ = Vec2::Zero();
   Vec2 p0_ = Vec2::Zero(), hand_ = Vec2::Zero(), dp_ = Vec2::Zero();
   AlphaResult last_;
 };

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <string>
 
@@ -29,11 +30,19 @@ public:
     // rate_hz: state messages per simulated second (default: the config's publish_rate).
     StatePublisher(lcm::LCM& lcm, double rate_hz, Channels ch = {});
 
-    void publish_config(const Simulator& sim);
+    // config_text: the trial's own configuration (e.g. the runner's expanded TOML), put before
+    // the simulation's describe() in the message; empty = describe() only.
+    void publish_config(const Simulator& sim, const std::string& trial_text = "");
     // After each Simulator::step (and once before the first, for the t = 0 state): publishes
     // the push events of the step and, when sim time reached the next tick, the state.
     // Returns true when a state message went out.
     bool on_step(const Simulator& sim);
+
+    // Called with every state message right after it is published (the in-process planner
+    // takes the very message the log records).
+    void set_state_hook(std::function<void(const wallbrace::robot_state_t&)> hook) {
+        hook_ = std::move(hook);
+    }
 
     int64_t state_count() const { return state_seq_; }
     int64_t push_count() const { return push_seq_; }
@@ -44,6 +53,7 @@ private:
     int64_t period_us_;
     int64_t next_us_ = 0;
     int64_t state_seq_ = 0, push_seq_ = 0, config_seq_ = 0;
+    std::function<void(const wallbrace::robot_state_t&)> hook_;
 };
 
 }  // namespace wb::sim

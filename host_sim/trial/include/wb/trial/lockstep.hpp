@@ -61,24 +61,53 @@ private:
     std::deque<wb_can_frame> pending_, kept_;
 };
 
+// The master side of a tick: what is sent before the plant exchange, and what runs after the
+// physics step (reading telemetry, publishing state, planning). Implementations: HoldMaster
+// (below), the planner hooks of wb-sim.
+class TickHooks {
+public:
+    virtual ~TickHooks() = default;
+    virtual void before_tick(uint32_t tick) = 0;
+    virtual void after_step(uint32_t tick) = 0;
+};
+
+// The stand-in master: ENABLE at hold.enable_tick, then every setpoint_div ticks a hold
+// setpoint per node at the node's link angle at t = 0; polls telemetry after each step.
+class HoldMaster : public TickHooks {
+public:
+    HoldMaster(sim::Simulator& sim, CanMaster& master, std::vector<int> nodes, const ArmHold& hold);
+    void before_tick(uint32_t tick) override;
+    void after_step(uint32_t tick) override;
+    double target(int node) const { return target_.at(node - 1); }  // [rad]
+
+private:
+    sim::Simulator& sim_;
+    CanMaster& master_;
+    std::vector<int> nodes_;
+    ArmHold hold_;
+    std::vector<double> target_;  // per sim node 1..4: the link angle at the start
+};
+
 class Lockstep {
 public:
-    // The node ids are the PlantLink's; `sync` may be null (in-process buses).
+    // The node ids are the PlantLink's; `sync` may be null (in-process buses, or a master that
+    // syncs itself).
+    Lockstep(sim::Simulator& sim, PlantLink& plant, TickHooks& hooks, RobotBusSync* sync = nullptr);
+    // With the stand-in master (HoldMaster) owned by the loop.
     Lockstep(sim::Simulator& sim, PlantLink& plant, CanMaster& master, const ArmHold& hold,
              RobotBusSync* sync = nullptr);
     void tick();
     uint32_t ticks() const { return tick_; }
     const std::vector<JointCommand>& last_commands() const { return cmd_; }
-    double hold_target(int node) const { return target_.at(node - 1); }  // [rad]
+    double hold_target(int node) const;  // [rad]; only with the stand-in master
 
 private:
     sim::Simulator& sim_;
     PlantLink& plant_;
-    CanMaster& master_;
-    ArmHold hold_;
+    std::unique_ptr<HoldMaster> own_hooks_;
+    TickHooks* hooks_;
     RobotBusSync* sync_;
     uint32_t tick_ = 0;
-    std::vector<double> target_;  // per sim node 1..4: the link angle at the start
     std::vector<JointSensors> sensors_;
     std::vector<JointCommand> cmd_;
 };

@@ -1,0 +1,111 @@
+// planner_node.hpp - the planner as it runs on the robot's PC, one cycle per robot state
+// message: the CAN master (enable, setpoints, alpha, health) around the ArmPlanner (eq. 1
+// trigger, eq. 19 optimization, eq. 20-23 alpha), with every decision published on LCM in
+// simulation time.
+//
+// One cycle (on_state, at the state rate: 500 Hz by default):
+//   1. master.poll(t): the boards' telemetry and heartbeats received so far;
+//   2. ENABLE broadcast once, at enable_time;
+//   3. ArmPlanner::update(t, IMU pitch of the message, link angles from the boards' telemetry);
+//   4. setpoints every setpoint_period (and at once when the planner's command changes), alpha
+//      group frames every alpha_period once an arm is reaching;
+//   5. over SocketCAN: wait until the frames have looped back (RobotBusSync), so every board has
+//      them before its next tick;
+//   6. publish: WB_EVENT (trigger, optimization, contact, master health), WB_PLAN (each
+//      optimization, per arm), WB_ALPHA (per arm, every cycle after the trigger) and WB_PLANNER
+//      (status; its state_seq answers the state message: the lockstep handshake).
+// The inputs are the state message (the IMU) and the boards' frames only, never the
+// simulation's ground truth, as on the robot. Nothing reads a clock: a run is deterministic.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "can_master.hpp"
+#include "wb/planner/arm_planner.hpp"
+#include "wb/trial/lockstep.hpp"
+
+namespace wallbrace {
+class robot_state_t;
+class planner_status_t;
+}  // namespace wallbrace
+
+namespace wb::trial {
+
+struct PlannerChannels {
+    std::string event = "WB_EVENT";
+    std::string plan = "WB_PLAN";
+    std::string alpha = "WB_ALPHA";
+    std::string status = "WB_PLANNER";
+};
+
+struct PlannerNodeConfig {
+    planner::ArmPlannerConfig arm;
+    double enable_time = 0.02;      // [s] ENABLE broadcast (the boards have booted)
+    double setpoint_period = 0.01;  // [s] setpoint refresh (board watchdog: 0.1 s)
+    double alpha_period = 0.004;    // [s] 250 Hz (issue: >= 200 Hz)
+    PlannerChannels channels;
+};
+
+// What the trial summary needs from the planner, kept as it runs.
+struct PlannerRecord {
+    double trigger_time = -1;
+    std::array<double, 2> contact_time{{-1, -1}};
+    std::array<double, 2> alpha_min{{2, 2}}, alpha_max{{-1, -1}};  // over in-contact cycles
+    bool optimized = false;
+    planner::Result result;  // arm 0 (both arms solve the same problem)
+    std::vector<std::string> master_events;
+};
+
+class PlannerNode {
+ public:
+  // robot: the master's robot-bus endpoint; lcm may be null (no publishing); sync: the
+  // SocketCAN echo wait, null on in-process buses. nodes: boards present (1..4).
+  PlannerNode(const PlannerNodeConfig& cfg, wb_bus* robot, lcm::LCM* lcm,
+              RobotBusSync* sync = nullptr, std::vector<int> nodes = {1, 2, 3, 4});
+  ~PlannerNode();
+  PlannerNode(const PlannerNode&) = delete;
+  PlannerNode& operator=(const PlannerNode&) = delete;
+
+  void on_state(const wallbrace::robot_state_t& s);
+  // The status of the last cycle (state_seq -1 before the first: the "I am up" answer).
+  const wallbrace::planner_status_t& status() const { return *status_; }
+  void publish_status();
+
+  const PlannerRecord& record() const { return rec_; }
+  const CanMaster& master() const { return master_; }
+  const planner::ArmPlanner& planner() const { return planner_; }
+
+ private:
+  void event(double t, const std::string& kind, int arm, double value, const std::string& detail);
+  void publish_plan(double t, int arm, const planner::Result& r);
+  void publish_alpha(double t, int arm, const planner::PlannerOutput& out,
+                     const std::array<planner::Vec2, 2>& angles);
+
+  PlannerNodeConfig cfg_;
+  CanMaster master_;
+  planner::ArmPlanner planner_;
+  lcm::LCM* lcm_;
+  RobotBusSync* sync_;
+  std::vector<int> nodes_;
+  bool enabled_ = false;
+  double next_setpoint_ = 0, next_alpha_ = 0;
+  std::array<std::array<planner::JointCommandOut, 2>, 2> last_cmd_{};
+  std::unique_ptr<wallbrace::planner_status_t> status_;
+  int64_t seq_event_ = 0, seq_plan_ = 0, seq_alpha_ = 0, seq_status_ = 0;
+  PlannerRecord rec_;
+};
+
+// ArmPlanner configuration and node timing from command-line style options shared by wb-sim
+// (in-process planner) and wb-planner (planner process): one parser, so both read a trial the
+// same way. Returns false for an option that is not a planner option; throws
+// std::invalid_argument (naming the option) for a bad value.
+bool parse_planner_option(const std::string& opt, const char* value, PlannerNodeConfig* cfg);
+// The --help lines of those options.
+const char* planner_options_help();
+
+}  // namespace wb::trial

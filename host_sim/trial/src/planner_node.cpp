@@ -1,0 +1,317 @@
+// planner_node.cpp - see planner_node.hpp.
+#include "wb/trial/planner_node.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <wallbrace/alpha_t.hpp>
+#include <wallbrace/arm_plan_t.hpp>
+#include <wallbrace/planner_event_t.hpp>
+#include <wallbrace/planner_status_t.hpp>
+#include <wallbrace/robot_state_t.hpp>
+
+#include "wb/planner/stiffness.hpp"
+
+namespace wb::trial {
+
+namespace {
+
+int64_t to_us(double t) { return std::llround(t * 1e6); }
+
+// Node ids of an arm's joints: 0 right (1, 2), 1 left (3, 4); [0] shoulder pitch, [1] elbow.
+int node_of(int arm, int joint) { return 1 + 2 * arm + joint; }
+
+bool same(const planner::JointCommandOut& a, const planner::JointCommandOut& b) {
+  return a.q_d == b.q_d && a.k_qi == b.k_qi && a.c == b.c && a.tau_cap == b.tau_cap;
+}
+
+}  // namespace
+
+PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, wb_bus* robot, lcm::LCM* lcm,
+                         RobotBusSync* sync, std::vector<int> nodes)
+    : cfg_(cfg),
+      master_(robot, nodes),
+      planner_(cfg.arm),
+      lcm_(lcm),
+      sync_(sync),
+      nodes_(std::move(nodes)),
+      status_(std::make_unique<wallbrace::planner_status_t>()) {
+  if (!(cfg.setpoint_period > 0) || !(cfg.alpha_period > 0) || cfg.alpha_period > 0.005)
+    throw std::invalid_argument("planner: setpoint period > 0 and alpha period in (0, 5 ms]");
+  *status_ = {};
+  status_->state_seq = -1;
+  status_->theta_th = planner_.threshold();
+  for (int a = 0; a < 2; ++a) status_->alpha[a] = 1.0, status_->arm_usable[a] = true;
+  for (int k = 0; k < 4; ++k) status_->board_missing[k] = true;
+}
+
+PlannerNode::~PlannerNode() = default;
+
+void PlannerNode::event(double t, const std::string& kind, int arm, double value,
+                        const std::string& detail) {
+  if (kind == "master") rec_.master_events.push_back(detail);
+  if (!lcm_) return;
+  wallbrace::planner_event_t m{};
+  m.utime = to_us(t);
+  m.seq = seq_event_++;
+  m.kind = kind;
+  m.arm = arm;
+  m.value = value;
+  m.detail = detail;
+  lcm_->publish(cfg_.channels.event, &m);
+}
+
+void PlannerNode::publish_plan(double t, int arm, const planner::Result& r) {
+  if (!lcm_) return;
+  const planner::ArmPlannerConfig& c = cfg_.arm;
+  wallbrace::arm_plan_t m{};
+  m.utime = to_us(t);
+  m.seq = seq_plan_++;
+  m.arm = arm;
+  m.rho = c.wall_distance;
+  m.mu = c.wall_mu;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      m.k_cd[i][j] = c.k_cd(i, j);
+      m.k_c[i][j] = r.k_c(i, j);
+    }
+    m.k_qf[i] = c.k_qf;
+    m.k_qi_max[i] = c.k_qi_max;
+    m.q[i] = r.q[i];
+    m.q_urdf[i] = r.q_urdf[i];
+    m.k_qi[i] = r.k_qi[i];
+    m.k_q[i] = r.k_q[i];
+    m.hand[i] = r.hand[i];
+    m.elbow[i] = r.elbow[i];
+  }
+  const planner::ArmModel arm_model = planner::coman_arm();
+  m.link_lengths[0] = arm_model.l1;
+  m.link_lengths[1] = arm_model.l2;
+  m.method = planner::method_name(r.method);
+  m.norm = planner::norm_name(r.norm);
+  m.status = planner::status_name(r.status);
+  m.feasible = r.feasible;
+  m.fallback = r.fallback;
+  m.cost = r.cost;
+  m.residual_wall = r.residuals.wall;
+  m.residual_elbow = r.residuals.elbow;
+  m.iterations = r.iterations;
+  m.evaluations = r.evaluations;
+  m.solve_time_us = r.solve_time_us;
+  lcm_->publish(cfg_.channels.plan, &m);
+}
+
+void PlannerNode::publish_alpha(double t, int arm, const planner::PlannerOutput& out,
+                                const std::array<planner::Vec2, 2>& angles) {
+  const planner::ContactAlpha* ca = planner_.contact(arm);
+  if (!ca) return;
+  if (ca->in_contact()) {
+    rec_.alpha_min[arm] = std::min(rec_.alpha_min[arm], out.alpha[arm]);
+    rec_.alpha_max[arm] = std::max(rec_.alpha_max[arm], out.alpha[arm]);
+  }
+  if (!lcm_) return;
+  wallbrace::alpha_t m{};
+  m.utime = to_us(t);
+  m.seq = seq_alpha_++;
+  m.arm = arm;
+  m.in_contact = ca->in_contact();
+  m.alpha = out.alpha[arm];
+  const planner::Result& r = planner_.optimization(arm);
+  const planner::Vec2 fcs = r.k_c * ca->dp();       // eq. 20
+  const planner::Vec2 fcd = cfg_.arm.k_cd * ca->dp();  // eq. 21
+  for (int i = 0; i < 2; ++i) {
+    m.dp[i] = ca->dp()[i];
+    m.f_c_star[i] = fcs[i];
+    m.f_cd[i] = fcd[i];
+    m.hand[i] = ca->hand()[i];
+    m.contact_point[i] = ca->contact_point()[i];
+    m.q[i] = angles[arm][i];
+    m.k_q[i] = master_.telemetry(node_of(arm, i)).k_q;
+  }
+  lcm_->publish(cfg_.channels.alpha, &m);
+}
+
+void PlannerNode::on_state(const wallbrace::robot_state_t& s) {
+  const double t = static_cast<double>(s.utime) * 1e-6;
+  // 1. what the boards said
+  master_.poll(t);
+  // 2. enable once
+  if (!enabled_ && t + 1e-9 >= cfg_.enable_time) {
+    master_.enable();
+    enabled_ = true;
+    next_setpoint_ = t;
+  }
+  // 3. the planner's cycle on measured inputs
+  std::array<planner::Vec2, 2> angles;
+  for (int arm = 0; arm < 2; ++arm)
+    for (int j = 0; j < 2; ++j) angles[arm][j] = master_.telemetry(node_of(arm, j)).q;
+  const planner::PlannerOutput out = planner_.update(t, s.pelvis_pitch, angles);
+  for (const planner::PlannerEvent& e : planner_.take_events()) {
+    int arm = -1;
+    double value = 0;
+    if (e.kind == "trigger") {
+      rec_.trigger_time = e.t;
+      value = s.pelvis_pitch;
+    } else if (e.kind == "contact") {
+      arm = e.detail.rfind("right", 0) == 0 ? 0 : 1;
+      rec_.contact_time[arm] = e.t;
+      value = e.t;
+    } else if (e.kind == "optimization") {
+      rec_.optimized = true;
+      rec_.result = planner_.optimization(0);
+      for (int a = 0; a < 2; ++a) publish_plan(e.t, a, planner_.optimization(a));
+      if (planner_.optimization(0).fallback)
+        event(e.t, "fallback", -1, 0, planner_.optimization(0).message);
+    }
+    event(e.t, e.kind, arm, value, e.detail);
+  }
+  // 4. commands
+  if (enabled_) {
+    bool changed = false;
+    for (int arm = 0; arm < 2; ++arm)
+      for (int j = 0; j < 2; ++j) changed |= !same(out.joint[arm][j], last_cmd_[arm][j]);
+    if (changed || t + 1e-9 >= next_setpoint_) {
+      for (int arm = 0; arm < 2; ++arm) {
+        for (int j = 0; j < 2; ++j) {
+          const int node = node_of(arm, j);
+          if (std::find(nodes_.begin(), nodes_.end(), node) == nodes_.end()) continue;
+          const planner::JointCommandOut& c = out.joint[arm][j];
+          JointSetpoint sp;
+          sp.q_d = c.q_d;
+          sp.k_qi = c.k_qi;
+          sp.c = c.c;
+          sp.tau_cap = c.tau_cap;
+          master_.send_setpoint(node, sp);
+        }
+      }
+      last_cmd_ = out.joint;
+      while (next_setpoint_ <= t + 1e-9) next_setpoint_ += cfg_.setpoint_period;
+    }
+    if (t + 1e-9 >= next_alpha_) {
+      for (int arm = 0; arm < 2; ++arm)
+        if (out.send_alpha[arm]) master_.send_alpha(arm, out.alpha[arm]);
+      while (next_alpha_ <= t + 1e-9) next_alpha_ += cfg_.alpha_period;
+    }
+  }
+  if (planner_.triggered())
+    for (int arm = 0; arm < 2; ++arm) publish_alpha(t, arm, out, angles);
+  // 5. every board has this cycle's frames before its next tick
+  if (sync_) sync_->sync();
+  for (const MasterEvent& e : master_.take_events()) event(e.t, "master", -1, 0, e.what);
+  // 6. status (the lockstep answer)
+  wallbrace::planner_status_t& st = *status_;
+  st.utime = s.utime;
+  st.state_seq = s.seq;
+  st.triggered = planner_.triggered();
+  st.trunk_pitch = s.pelvis_pitch;
+  for (int arm = 0; arm < 2; ++arm) {
+    st.arm_usable[arm] = master_.arm_usable(arm);
+    const planner::ContactAlpha* ca = planner_.contact(arm);
+    st.arm_contact[arm] = ca && ca->in_contact();
+    st.alpha[arm] = out.alpha[arm];
+  }
+  for (int k = 0; k < 4; ++k) {
+    const BoardHealth& h = master_.health(k + 1);
+    st.board_state[k] = h.state;
+    st.board_missing[k] = h.missing;
+    st.board_rejected[k] = h.rejected;
+    st.board_faults[k] = h.faults;
+  }
+  st.frames_sent = static_cast<int64_t>(master_.frames_sent());
+  st.frames_received = static_cast<int64_t>(master_.frames_received());
+  st.decode_errors = static_cast<int64_t>(master_.decode_errors());
+  publish_status();
+}
+
+void PlannerNode::publish_status() {
+  if (!lcm_) return;
+  status_->seq = seq_status_++;
+  lcm_->publish(cfg_.channels.status, status_.get());
+}
+
+// ---- options shared by wb-sim and wb-planner -------------------------------------------------
+
+namespace {
+
+double num(const std::string& opt, const char* s) {
+  char* end = nullptr;
+  const double v = std::strtod(s, &end);
+  if (end == s || *end != '\0' || !std::isfinite(v))
+    throw std::invalid_argument(opt + ": '" + s + "' is not a number");
+  return v;
+}
+
+}  // namespace
+
+bool parse_planner_option(const std::string& opt, const char* v, PlannerNodeConfig* cfg) {
+  planner::ArmPlannerConfig& a = cfg->arm;
+  if (opt == "--x-star") {
+    a.x_star = num(opt, v);
+  } else if (opt == "--com-height") {
+    a.com_height = num(opt, v);
+  } else if (opt == "--debounce") {
+    a.debounce_s = num(opt, v);
+  } else if (opt == "--kcd") {
+    double k[4];
+    std::string s = v;
+    for (int i = 0; i < 4; ++i) {
+      const size_t comma = s.find(',');
+      if ((i < 3) == (comma == std::string::npos))
+        throw std::invalid_argument("--kcd: expected k11,k12,k21,k22, got '" + std::string(v) + "'");
+      k[i] = num("--kcd", s.substr(0, comma).c_str());
+      s = i < 3 ? s.substr(comma + 1) : "";
+    }
+    a.k_cd << k[0], k[1], k[2], k[3];
+  } else if (opt == "--k-qf") {
+    a.k_qf = num(opt, v);
+  } else if (opt == "--k-qi-max") {
+    a.k_qi_max = num(opt, v);
+  } else if (opt == "--k-qi-min") {
+    a.k_qi_min = num(opt, v);
+  } else if (opt == "--damping-c") {
+    a.damping_c = num(opt, v);
+  } else if (opt == "--tau-cap") {
+    a.tau_cap = num(opt, v);
+  } else if (opt == "--rest-stiffness") {
+    a.rest_k_qi = num(opt, v);
+  } else if (opt == "--method") {
+    if (!planner::method_from_name(v, &a.method) || a.method == planner::Method::kReference)
+      throw std::invalid_argument("--method: '" + std::string(v) + "' is not default or paper");
+  } else if (opt == "--alpha-min") {
+    a.alpha_min = num(opt, v);
+    if (!(a.alpha_min > 0 && a.alpha_min <= 1))
+      throw std::invalid_argument("--alpha-min: must be in (0, 1]");
+  } else if (opt == "--alpha-rate") {
+    const double hz = num(opt, v);
+    if (!(hz >= 200 && hz <= 1000)) throw std::invalid_argument("--alpha-rate: must be in [200, 1000] Hz");
+    cfg->alpha_period = 1.0 / hz;
+  } else if (opt == "--arms") {
+    const std::string s = v;
+    if (s != "on" && s != "off") throw std::invalid_argument("--arms: on or off");
+    a.arms_enabled = s == "on";
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* planner_options_help() {
+  return "planner (eq. 1, eq. 19, eq. 20-23):\n"
+         "  --x-star M            x* of eq. 1 (default 0.15)\n"
+         "  --com-height M        h of eq. 1 (default 0.39)\n"
+         "  --debounce S          the pitch must stay above theta_th this long (default 0.01)\n"
+         "  --kcd K11,K12,K21,K22 desired Cartesian stiffness, N/m (default 2000,0,0,10000)\n"
+         "  --k-qf K              passive spring, Nm/rad (default 120)\n"
+         "  --k-qi-max K          eq. 18 bound, Nm/rad (default 120)\n"
+         "  --k-qi-min K          eq. 18 lower bound, Nm/rad (default 1)\n"
+         "  --damping-c S         d = c k_q (default 0.03)\n"
+         "  --tau-cap NM          setpoint torque cap (default 50)\n"
+         "  --rest-stiffness K    k_qi of the hanging arms before the trigger (default 10)\n"
+         "  --method M            default or paper\n"
+         "  --alpha-min A         lower bound of alpha (default 0.3)\n"
+         "  --alpha-rate HZ       alpha frames per second, 200..1000 (default 250)\n"
+         "  --arms on|off         off: the stabilizer-only control, arms stay down\n";
+}
+
+}  // namespace wb::trial

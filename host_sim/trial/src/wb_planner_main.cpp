@@ -1,0 +1,160 @@
+// wb_planner_main.cpp - wb-planner: the planner process, as on the robot's PC. Robot state in
+// from LCM (WB_STATE), the boards on the robot bus (SocketCAN), its decisions out on LCM; one
+// PlannerNode cycle per state message, answered with WB_PLANNER (the lockstep handshake with
+// wb-sim --planner external).
+#include <signal.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <lcm/lcm-cpp.hpp>
+#include <stdexcept>
+#include <string>
+#include <wallbrace/planner_event_t.hpp>
+#include <wallbrace/planner_status_t.hpp>
+#include <wallbrace/robot_state_t.hpp>
+
+#include "wb/trial/planner_node.hpp"
+#include "wb/trial/summary.hpp"
+
+extern "C" {
+#include "wb_socketcan.h"
+}
+
+namespace {
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void usage(std::FILE* f) {
+    std::fprintf(f,
+                 "usage: wb-planner --lcm-url URL [options]\n"
+                 "The planner process: WB_STATE in (LCM), the four arm joint boards on the robot\n"
+                 "bus (SocketCAN), trigger/optimization/alpha decisions out on LCM (WB_EVENT,\n"
+                 "WB_PLAN, WB_ALPHA, WB_PLANNER). Runs until wb-sim publishes its end event\n"
+                 "(WB_SIM_EVENT 'end'), SIGINT/SIGTERM, or --idle-timeout without a state.\n"
+                 "  --lcm-url URL         LCM network (required; the simulation's)\n"
+                 "  --bus IF              robot bus (default vcan0)\n"
+                 "  --wall-distance M     L = rho of eq. 13 (default 0.3)\n"
+                 "  --wall-incline MU     (default 0)\n"
+                 "  --idle-timeout S      give up after S wall seconds without a state (default 60)\n"
+                 "  --summary FILE        the planner's trial summary JSON at exit\n"
+                 "%s"
+                 "  --help                this text\n"
+                 "Exit status: 0 done, 1 run error, 2 usage.\n",
+                 wb::trial::planner_options_help());
+}
+
+[[noreturn]] void bad_usage(const std::string& msg) {
+    std::fprintf(stderr, "wb-planner: %s (see --help)\n", msg.c_str());
+    std::exit(2);
+}
+
+double number(const std::string& opt, const std::string& s) {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
+        bad_usage(opt + ": '" + s + "' is not a number");
+    return v;
+}
+
+struct Handler {
+    wb::trial::PlannerNode* node;
+    bool started = false, ended = false;
+    void on_state(const lcm::ReceiveBuffer*, const std::string&, const wallbrace::robot_state_t* m) {
+        started = true;
+        node->on_state(*m);
+    }
+    void on_sim_event(const lcm::ReceiveBuffer*, const std::string&,
+                      const wallbrace::planner_event_t* m) {
+        if (m->kind == "end") ended = true;
+    }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string lcm_url, bus_if = "vcan0", summary_path;
+    double idle_timeout = 60;
+    wb::trial::PlannerNodeConfig cfg;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto val = [&]() -> std::string {
+            if (i + 1 >= argc) bad_usage(a + " needs a value");
+            return argv[++i];
+        };
+        try {
+            if (a == "--help" || a == "-h") {
+                usage(stdout);
+                return 0;
+            } else if (a == "--lcm-url") {
+                lcm_url = val();
+            } else if (a == "--bus") {
+                bus_if = val();
+            } else if (a == "--wall-distance") {
+                cfg.arm.wall_distance = number(a, val());
+            } else if (a == "--wall-incline") {
+                cfg.arm.wall_mu = number(a, val());
+            } else if (a == "--idle-timeout") {
+                idle_timeout = number(a, val());
+            } else if (a == "--summary") {
+                summary_path = val();
+            } else if (i + 1 < argc && wb::trial::parse_planner_option(a, argv[i + 1], &cfg)) {
+                ++i;
+            } else {
+                bad_usage("unknown option '" + a + "'");
+            }
+        } catch (const std::invalid_argument& e) {
+            bad_usage(e.what());
+        }
+    }
+    if (lcm_url.empty()) bad_usage("--lcm-url is required");
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    wb_socketcan sock{};
+    char err[160];
+    if (wb_socketcan_open(&sock, bus_if.c_str(), nullptr, nullptr, 0, 1, err, sizeof err) < 0) {
+        std::fprintf(stderr, "wb-planner: %s\n", err);
+        return 1;
+    }
+    int rc = 0;
+    try {
+        lcm::LCM lcm(lcm_url);
+        if (!lcm.good()) throw std::runtime_error("LCM: cannot open " + lcm_url);
+        wb::trial::RobotBusSync sync(&sock.iface);
+        wb::trial::PlannerNode node(cfg, sync.bus(), &lcm, &sync);
+        Handler h{&node};
+        lcm.subscribe("WB_STATE", &Handler::on_state, &h);
+        lcm.subscribe("WB_SIM_EVENT", &Handler::on_sim_event, &h);
+        std::fprintf(stderr, "wb-planner: on %s and %s, theta_th %.4f rad, arms %s\n", bus_if.c_str(),
+                     lcm_url.c_str(), node.planner().threshold(), cfg.arm.arms_enabled ? "on" : "off");
+        double idle = 0;
+        while (!g_stop && !h.ended) {
+            const int r = lcm.handleTimeout(100);
+            if (r < 0) throw std::runtime_error("LCM: receive failed");
+            if (r == 0) {
+                // Before the first state: tell the simulation we are up (state_seq -1).
+                if (!h.started) node.publish_status();
+                idle += 0.1;
+                if (idle >= idle_timeout)
+                    throw std::runtime_error("no WB_STATE for " + std::to_string(idle_timeout) + " s");
+            } else {
+                idle = 0;
+            }
+        }
+        if (!summary_path.empty()) {
+            std::FILE* f = std::fopen(summary_path.c_str(), "w");
+            if (!f) throw std::runtime_error("cannot write " + summary_path);
+            std::fprintf(f, "%s\n", wb::trial::planner_summary_json(node).c_str());
+            std::fclose(f);
+        }
+        for (const std::string& e : node.record().master_events)
+            std::fprintf(stderr, "wb-planner: master: %s\n", e.c_str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "wb-planner: %s\n", e.what());
+        rc = 1;
+    }
+    wb_socketcan_close(&sock);
+    return rc;
+}
