@@ -24,9 +24,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The drawing is shared with the trial analysis (tools/trial/ellipses.py, Fig. 4 of a trial log).
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from trial.ellipses import draw_stiffness, ellipse_points  # noqa: E402,F401
 
 
 def find_planner_solve():
@@ -63,45 +65,15 @@ def load_result(args, solve_args):
     return res
 
 
-def ellipse_points(k, center, scale, n=200):
-    """Points of the ellipse with axes along K's eigenvectors, semi-axes scale * eigenvalue."""
-    w, v = np.linalg.eigh(k)
-    a = np.linspace(0, 2 * np.pi, n)
-    local = np.stack([scale * w[0] * np.cos(a), scale * w[1] * np.sin(a)])
-    return (v @ local).T + center
-
-
 def plot(res, out, title=None):
-    k_cd = np.array(res["kcd"], float).reshape(2, 2)
-    k_c = None if any(v is None for v in res["k_c"]) else np.array(res["k_c"], float).reshape(2, 2)
-    hand, elbow = np.array(res["hand"]), np.array(res["elbow"])
-    lam_max = np.linalg.eigvalsh(k_cd).max()
-    if k_c is not None:
-        lam_max = max(lam_max, np.linalg.eigvalsh(k_c).max())
-    scale = 0.12 / lam_max  # the largest semi-axis drawn 0.12 m long
-
+    k_c = None if any(v is None for v in res["k_c"]) else res["k_c"]
     fig, ax = plt.subplots(figsize=(6, 6))
-    z = np.linspace(-0.45, 0.45, 2)
-    ax.plot(res["mu"] * z + res["rho"], z, color="0.4", lw=3, label="wall")
-    ax.plot([0, elbow[0], hand[0]], [0, elbow[1], hand[1]], "-o", color="k", lw=3, ms=7,
-            label="arm")
-    d = ellipse_points(k_cd, hand, scale)
-    ax.plot(d[:, 0], d[:, 1], color="tab:blue", lw=2, label="desired $K_{Cd}$")
-    if k_c is not None:
-        o = ellipse_points(k_c, hand, scale)
-        ax.plot(o[:, 0], o[:, 1], color="tab:green", lw=2, label="obtained $K_C$")
-    ax.set_aspect("equal")
-    ax.set_xlim(-0.25, 0.6)
-    ax.set_ylim(-0.45, 0.4)
-    ax.grid(True, alpha=0.3)
-    ax.set_xlabel("x [m] (forward)")
-    ax.set_ylabel("z [m] (up)")
+    draw_stiffness(ax, res["kcd"], k_c, res["hand"], res["elbow"], res["rho"], res["mu"])
     q, qu, k = res["q"], res["q_urdf"], res["k_qi"]
     ax.set_title(title or (f"q = [{q[0]:.2f}, {q[1]:.2f}] (URDF [{qu[0]:.2f}, {qu[1]:.2f}]), "
                            f"K_qi = diag({k[0]:.2f}, {k[1]:.2f})\n{res['method']} method, "
                            f"{res['norm']} cost {res['cost']:.3g}, status {res['status']}"),
                  fontsize=9)
-    ax.legend(loc="lower left", fontsize=8)
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     fig.savefig(out, dpi=120, bbox_inches="tight")
     plt.close(fig)

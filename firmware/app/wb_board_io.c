@@ -1,7 +1,10 @@
 #include "wb_board_io.h"
 
 /* Robot-bus frames first, always fully drained before a tick: a master that waits for its own
- * frames to loop back before the next sensor frame then gets a deterministic run. */
+ * frames to loop back before the next sensor frame then gets a deterministic run. The tick's
+ * telemetry goes out before its actuator frame: a plant that has every actuator frame of a tick
+ * knows that the tick's telemetry is on the robot bus already (the planner then sees the same
+ * telemetry at the same tick over any transport). */
 static void drain_robot(wb_board *b, wb_bus *robot)
 {
     wb_can_frame f;
@@ -18,13 +21,15 @@ int wb_board_service(wb_board *b, wb_bus *robot, wb_bus *plant)
         return 0;
     }
     drain_robot(b, robot);
-    if (wb_board_plant(b, &f, &a) == WB_OK && wb_bus_send(plant, &a) < 0 && b->tx_errors < 255u) {
-        b->tx_errors++;
-    }
-    while (wb_board_pop_tx(b, &a)) {
-        if (wb_bus_send(robot, &a) < 0 && b->tx_errors < 255u) {
+    wb_can_frame t;
+    const int answered = wb_board_plant(b, &f, &a) == WB_OK;
+    while (wb_board_pop_tx(b, &t)) {
+        if (wb_bus_send(robot, &t) < 0 && b->tx_errors < 255u) {
             b->tx_errors++;
         }
+    }
+    if (answered && wb_bus_send(plant, &a) < 0 && b->tx_errors < 255u) {
+        b->tx_errors++;
     }
     return 1;
 }

@@ -47,8 +47,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "transport": F("str", "auto", "CAN transport: vcan (QEMU guest where the kernel has no "
                        "CAN), inproc (in-process bus), auto (vcan natively if available, else "
                        "inproc)", choices=("auto", "vcan", "inproc")),
-        "backend": F("str", "float", "numeric backend of the board processes",
-                     choices=("float", "fixed")),
+        "backend": F("str", "float", "numeric backend of the board processes (vcan; the "
+                     "in-process boards are float)", choices=("float", "fixed")),
+        "stop_after_fall_s": F("float", 0.5, "end the trial this long after the fall criterion "
+                               "latched (-1: always run the whole duration)", -1.0, 120.0),
     },
     "wall": {
         "distance_m": F("float", 0.30, "L: wall distance from the shoulder axis, horizontal",
@@ -88,7 +90,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "enabled": F("bool", True, "false: stabilizer-only control, arms stay down"),
     },
     "sim": {
-        "step_s": F("float", 0.001, "ODE step (fixed)", 0.0001, 0.002),
+        "step_s": F("float", 0.001, "ODE step: fixed at the boards' 1 kHz period", 0.001, 0.001),
         "state_rate_hz": F("float", 500.0, "LCM state publishing rate", 10.0, 1000.0),
     },
 }

@@ -1,0 +1,43 @@
+"""Test set-up of the trial analysis: the repository on sys.path (the CLI is `python -m
+tools.trial.analyze`) and the generated Python LCM types.
+
+The types come from WB_LCMTYPES_PYTHON (set by the build's test driver) or build/host; when
+neither exists (a checkout without a host build) they are generated here with lcm-gen, so the
+analysis tests do not depend on the C++ build having run.
+"""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+def _have_types(d: Path) -> bool:
+    return (d / "wallbrace" / "__init__.py").is_file()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def lcm_types(tmp_path_factory):
+    env = os.environ.get("WB_LCMTYPES_PYTHON")
+    if env and _have_types(Path(env)):
+        return Path(env)
+    for d in ([Path(os.environ["WB_HOST_BUILD"]) / "lcmtypes" / "python"]
+              if os.environ.get("WB_HOST_BUILD") else []) + \
+            [ROOT / "build" / "host" / "lcmtypes" / "python"]:
+        if _have_types(d):
+            os.environ["WB_LCMTYPES_PYTHON"] = str(d)
+            return d
+    gen = shutil.which("lcm-gen")
+    if not gen:
+        pytest.skip("no generated Python LCM types and no lcm-gen to make them")
+    d = tmp_path_factory.mktemp("lcmtypes")
+    subprocess.run([gen, "-p", "--ppath", str(d)] + sorted(str(p) for p in
+                   (ROOT / "lcmtypes").glob("*.lcm")), check=True)
+    os.environ["WB_LCMTYPES_PYTHON"] = str(d)
+    return d

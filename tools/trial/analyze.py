@@ -1,0 +1,110 @@
+"""Analyse a wall-push trial from its LCM log alone: metrics, log integrity, figures, report.
+
+    python -m tools.trial.analyze TRIAL_DIR_OR_LOG [--out DIR] [--no-gif] [--json]
+
+TRIAL_DIR_OR_LOG is a trial folder (its trial.lcmlog is read) or an lcm-logger file. Writes
+DIR/report.md, DIR/analysis.json (metrics and details), DIR/figures/*.png and DIR/trial.gif;
+DIR defaults to the trial folder (the log's folder). The metrics have the keys and meaning of
+the trial's summary.json, recomputed from the log.
+
+A damaged log (sequence gaps, a truncated last event, corrupted bytes) is analysed as far as it
+is intact, with a warning on stderr and in the report.
+
+Exit status: 0 analysed (also when the log is damaged), 1 the log is missing, unreadable or has
+no WB_STATE message (or the generated LCM types are not found), 2 usage error.
+Progress goes to stderr; stdout gets the report path, or with --json the metrics as JSON (the
+report path then goes to stderr).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import lcmtypes
+
+LOG_NAME = "trial.lcmlog"
+
+
+def _progress(msg: str) -> None:
+    print(f"analyze: {msg}", file=sys.stderr, flush=True)
+
+
+def resolve(arg: str) -> tuple[Path, Path]:
+    """(log file, default output dir) of the argument: a trial folder or a log file."""
+    p = Path(arg)
+    if p.is_dir():
+        log = p / LOG_NAME
+        if not log.exists():
+            logs = sorted(p.glob("*.lcmlog"))
+            if len(logs) == 1:
+                log = logs[0]
+        return log, p
+    return p, p.parent
+
+
+def main(argv: list[str] | None = None) -> int:
+    doc = __doc__.split("\n\n")
+    ap = argparse.ArgumentParser(prog="python -m tools.trial.analyze", description=doc[0],
+                                 epilog="\n\n".join(doc[2:]),
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("trial", metavar="TRIAL_DIR_OR_LOG", help="trial folder or trial.lcmlog")
+    ap.add_argument("--out", metavar="DIR", help="output folder (default: the trial folder)")
+    ap.add_argument("--no-gif", action="store_true", help="skip the GIF animation (the slow part)")
+    ap.add_argument("--json", action="store_true",
+                    help="print the metrics (summary.json keys) as JSON on stdout")
+    args = ap.parse_args(argv)
+
+    log_path, default_out = resolve(args.trial)
+    out = Path(args.out) if args.out else default_out
+    # Imported here so that --help, usage errors and a missing file answer without loading
+    # numpy, and a log with nothing to analyse without loading matplotlib.
+    from . import series
+    from .logread import LogUnreadable
+
+    if not log_path.exists():
+        print(f"analyze: {log_path}: no such file"
+              + (f" (no {LOG_NAME} in the folder)" if Path(args.trial).is_dir() else ""),
+              file=sys.stderr)
+        return 1
+    _progress(f"reading {log_path} ({log_path.stat().st_size} bytes)")
+    try:
+        tr = series.load(log_path, _progress)
+    except (LogUnreadable, lcmtypes.TypesNotFound) as e:
+        print(f"analyze: {e}", file=sys.stderr)
+        return 1
+    log = tr.log
+    per = ", ".join(f"{ch} {n}" for ch, n in log.counts.items() if n)
+    _progress(f"{sum(log.counts.values())} messages" + (f": {per}" if per else ""))
+    if not len(tr.t):
+        why = "the file is empty" if log.size == 0 else log.message()
+        print(f"analyze: {log_path}: no WB_STATE message could be read ({why}); nothing to "
+              "analyse", file=sys.stderr)
+        return 1
+    from . import figures, metrics, report
+
+    if not log.intact:
+        _progress(f"WARNING: {log_path} is not intact: {log.message()}; analysing what was read")
+    m = metrics.compute(tr)
+    d = metrics.details(tr)
+    th = m["theta_th_rad"]
+    figs = figures.make_all(tr, th, out, with_gif=not args.no_gif, progress=_progress)
+    for name, (_, reason) in figs.items():
+        if reason:
+            _progress(f"figure {name} not drawn: {reason}")
+    path = report.write(out, m, d, figs)
+    if args.json:
+        print(json.dumps(m, indent=2))
+        _progress(f"report: {path}")
+    else:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except BrokenPipeError:  # stdout closed early (| head): not an analysis failure
+        sys.stderr.close()
+        sys.exit(0)

@@ -1,0 +1,138 @@
+"""report.md: the metrics table, the log's integrity, and the figures of one trial.
+
+Markdown so that it reads as text in a terminal and renders with the figures on any forge or
+viewer; figure links are relative so the trial folder can be moved or archived whole.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from .metrics import ARMS
+
+FIGURE_TITLES = {
+    "pitch": "Trunk pitch against time, theta_th and the events",
+    "ellipses": "Fig. 4: desired (blue) and obtained (green) Cartesian stiffness ellipses",
+    "hand_stiffness": "Fig. 6: hand poses coloured by joint stiffness",
+    "alpha_dp": "Fig. 7: alpha against the hand displacement",
+    "filmstrip": "Fig. 8: stick-figure frames of the trial",
+    "gif": "Animation",
+}
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items())
+    return str(v).replace("|", "\\|")
+
+
+def _integrity_section(m: dict, d: dict) -> list[str]:
+    li = m["log_integrity"]
+    out = ["## Log integrity", ""]
+    bad = li["truncated"] or li["corrupt_bytes_skipped"] or li["gaps"] or d["undecodable"]
+    if not bad and not d["seq_not_increasing"]:
+        out += [f"Intact: every event of `{d['log']}` ({d['log_bytes']} bytes) was read and "
+                "decoded, no sequence gap on any channel.", ""]
+    else:
+        out += [f"> **WARNING: the log is not intact** ({li['message']}). The metrics and figures "
+                "below are computed from the part that could be read.", ""]
+    out += ["| check | result |", "|---|---|",
+            f"| truncated | {_fmt(li['truncated'])}"
+            + (f" (last event at byte {d['truncated_at']}, {d['truncated_missing_bytes']} bytes "
+               "missing)" if li["truncated"] else "") + " |",
+            f"| corrupt bytes skipped | {li['corrupt_bytes_skipped']} |"]
+    for r in d["corrupt_regions"]:
+        out.append(f"| corrupt region | bytes {r['start']}..{r['end']} ({r['bytes']} B): "
+                   f"{r['why']} |")
+    if d["salvaged_events"]:
+        out.append(f"| intact events next to damage recovered | {d['salvaged_events']} |")
+    for ch, gaps in li["gaps"].items():
+        desc = ", ".join(f"{n} after seq {a}" for a, n in gaps[:10])
+        if len(gaps) > 10:
+            desc += f", … ({len(gaps)} gaps)"
+        out.append(f"| sequence gaps {ch} | {sum(n for _, n in gaps)} missing: {desc} |")
+    for ch, n in d["seq_not_increasing"].items():
+        out.append(f"| seq not increasing {ch} | {n} messages |")
+    for ch, n in d["undecodable"].items():
+        out.append(f"| undecodable {ch} | {n} events |")
+    for ch, n in d["unknown_channels"].items():
+        out.append(f"| unknown channel {ch} | {n} events (not decoded) |")
+    if not li["gaps"]:
+        out.append("| sequence gaps | none |")
+    out.append("")
+    if d["lcm_reader_stderr"]:
+        out += ["What LCM's reader printed while reading:", "", "```"]
+        out += d["lcm_reader_stderr"] + ["```", ""]
+    return out
+
+
+def _metrics_section(m: dict, d: dict) -> list[str]:
+    rows = [("fell", m["fell"]), ("fall time [s]", m["fall_time_s"]),
+            ("fall reason", m["fall_reason"]),
+            ("theta_th [rad]", f"{_fmt(m['theta_th_rad'])} (from {d['theta_th_source']})"),
+            ("trigger time [s]", m["trigger_time_s"])]
+    for name in ARMS.values():
+        rows.append((f"contact time {name} [s]", m["contact_time_s"][name]))
+    rows += [("max trunk pitch [rad]", m["max_trunk_pitch_rad"]),
+             ("final trunk pitch [rad]", m["final_trunk_pitch_rad"])]
+    for name in ARMS.values():
+        rows.append((f"peak hand force {name} [N]", m["peak_hand_force_N"][name]))
+    for name in ARMS.values():
+        rows.append((f"alpha range in contact, {name}", m["alpha_range"][name]))
+    rows += [("frames rejected by board 1..4", m["rejected_frames"]),
+             ("master decode errors", m["decode_errors"]),
+             ("duration [s]", m["duration_s"])]
+    out = ["## Metrics", "", "| metric | value |", "|---|---|"]
+    out += [f"| {k} | {_fmt(v)} |" for k, v in rows]
+    out.append("")
+    opt = m["optimization"]
+    out += ["### Optimization (first WB_PLAN of the right arm)", ""]
+    if opt is None:
+        out += ["No WB_PLAN message: the trigger did not fire (or its plan is not in the log).", ""]
+    else:
+        out += ["| field | value |", "|---|---|"]
+        out += [f"| {k} | {_fmt(v)} |" for k, v in opt.items()]
+        out.append("")
+    out += ["### Messages per channel", "", "| channel | messages |", "|---|---|"]
+    out += [f"| {ch} | {n} |" for ch, n in m["messages"].items()]
+    out.append("")
+    return out
+
+
+def write(outdir: Path, metrics: dict, details: dict, figures: dict) -> Path:
+    """Writes outdir/report.md (and analysis.json: the metrics and the details) and returns the
+    report's path."""
+    outdir.mkdir(parents=True, exist_ok=True)
+    lines = [f"# Trial analysis: {Path(details['log']).name}", "",
+             f"Computed from the log alone: `{details['log']}`. Times are simulation times.", ""]
+    lines += _integrity_section(metrics, details)
+    lines += _metrics_section(metrics, details)
+    lines += ["## Figures", ""]
+    for name, (path, reason) in figures.items():
+        title = FIGURE_TITLES.get(name, name)
+        lines.append(f"### {title}")
+        lines.append("")
+        if reason is None:
+            rel = os.path.relpath(path, outdir)
+            lines.append(f"![{title}]({Path(rel).as_posix()})")
+        else:
+            lines.append(f"Not drawn: {reason}.")
+        lines.append("")
+    if details.get("wall") and details["wall"].get("first_state_seq") not in (0, None):
+        lines += ["Note: the first WB_STATE in the log has seq "
+                  f"{details['wall']['first_state_seq']}, so the wall line (defined in the "
+                  "shoulder frame of the first state) is drawn from a later state.", ""]
+    report = outdir / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    (outdir / "analysis.json").write_text(
+        json.dumps({"metrics": metrics, "details": details}, indent=2) + "\n")
+    return report

@@ -1,0 +1,211 @@
+"""Run one wall-push trial from a config file and report it.
+
+    python -m tools.trial.run CONFIG [--out DIR] [--transport auto|inproc|vcan] [--force]
+                              [--no-report] [--no-gif] [--quiet]
+
+Checks the config completely before anything starts (a bad field stops it with a message naming
+the field and what is allowed), then runs lcm-logger, the simulation, the joint boards and the
+planner (tools/trial/runner.py) and writes the trial folder:
+
+    config.toml        the fully expanded config
+    trial.lcmlog       the LCM log of the whole trial (lcm-logger)
+    candump-robot.log  candump -L of the robot bus (vcan runs)
+    summary.json       the outcome (fell, trigger and contact times, pitch, hand forces, the
+                       optimization, alpha range, bus load, rejected frames)
+    report.md          figures and metrics from the log (tools/trial/analyze.py), figures/, trial.gif
+    logs/              every component's stderr and its own summary
+
+Transport: `inproc` runs boards and planner inside the simulation process (in-process bus);
+`vcan` runs one process per board plus the planner process on SocketCAN, natively when the
+kernel has vcan, else in the QEMU guest (tools/vcan/vcan-run); `auto` (the config's default)
+takes native vcan when vcan0 exists, else inproc, and says so.
+
+Exit status: 0 trial run (whatever its outcome), 1 the trial could not run to its end (the
+component is named; everything is stopped and what was logged is kept), 2 bad config or usage.
+The default folder is trials/<name>-<date>-<time>; an existing folder is refused without --force.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from . import config as trial_config
+from . import runner
+
+ROOT = runner.ROOT
+SUMMARY_KEYS_SIM = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_trunk_pitch_rad",
+                    "final_trunk_pitch_rad", "peak_hand_force_N")
+SUMMARY_KEYS_PLANNER = ("theta_th_rad", "trigger_time_s", "contact_time_s", "optimization",
+                        "alpha_range", "rejected_frames", "decode_errors")
+
+
+def _say(quiet: bool):
+    def p(msg: str) -> None:
+        if not quiet:
+            print(f"trial: {msg}", file=sys.stderr, flush=True)
+    return p
+
+
+def native_vcan() -> bool:
+    return Path("/sys/class/net/vcan0").exists() and Path("/sys/class/net/vcan1").exists()
+
+
+def resolve_transport(requested: str, say) -> str:
+    if requested != "auto":
+        return requested
+    if native_vcan():
+        say("transport auto: vcan0/vcan1 present, running over vcan")
+        return "vcan"
+    say("transport auto: this kernel has no vcan interfaces, running in-process "
+        "(--transport vcan runs the board and planner processes in the QEMU guest)")
+    return "inproc"
+
+
+def make_summary(cfg: dict, transport: str, parts: dict, out: Path) -> dict:
+    sim, planner = parts.get("sim") or {}, parts.get("planner") or {}
+    s = {"scenario": cfg["trial"]["name"], "transport": transport}
+    s.update({k: sim.get(k) for k in SUMMARY_KEYS_SIM})
+    s.update({k: planner.get(k) for k in SUMMARY_KEYS_PLANNER})
+    dur = sim.get("duration_s") or 0.0
+    cand = out / runner.CANDUMP_NAME
+    s["bus_load"] = (runner.bus_load_from_candump(cand, dur) if cand.exists()
+                     else runner.bus_load_from_counts(planner, dur))
+    s["frames_sent"] = planner.get("frames_sent")
+    s["frames_received"] = planner.get("frames_received")
+    s["master_events"] = planner.get("master_events", [])
+    s["realtime_factor"] = parts.get("realtime_factor")
+    s["error"] = None
+    return s
+
+
+def prepare_folder(out: Path, force: bool) -> None:
+    if out.exists() and any(out.iterdir()):
+        if not force:
+            raise FileExistsError(f"{out} exists and is not empty: choose another --out or "
+                                  "pass --force to replace it")
+        shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+
+def run_vcan_guest(cfg_path: Path, out: Path, say, timeout: float) -> dict:
+    """The process part inside tools/vcan/vcan-run (native vcan or the QEMU guest)."""
+    cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", str(int(timeout)), "--",
+           sys.executable, "-m", "tools.trial.run", str(cfg_path), "--out", str(out),
+           "--transport", "vcan", "--inside", "--force-inside"]
+    say("starting the vcan environment (tools/vcan/vcan-run; a QEMU guest where the kernel "
+        "has no CAN)")
+    r = subprocess.run(cmd, cwd=ROOT, stdin=subprocess.DEVNULL)
+    result = out / "logs" / "inside.json"
+    if not result.exists():
+        raise runner.TrialError(f"the vcan run wrote no result (vcan-run exit status "
+                                f"{r.returncode}; see its messages above)")
+    data = json.loads(result.read_text())
+    if not data.get("ok"):
+        raise runner.TrialError(data.get("error", "unknown error"))
+    return data["parts"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    doc = __doc__.split("\n\n")
+    ap = argparse.ArgumentParser(prog="python -m tools.trial.run", description=doc[1],
+                                 epilog="\n\n".join(doc[2:]),
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("config", help="trial config (TOML; schema: tools/trial/config.py)")
+    ap.add_argument("--out", metavar="DIR", help="trial folder (default trials/<name>-<time>)")
+    ap.add_argument("--transport", choices=("auto", "inproc", "vcan"),
+                    help="override the config's trial.transport")
+    ap.add_argument("--force", action="store_true", help="replace an existing trial folder")
+    ap.add_argument("--no-report", action="store_true", help="summary.json only, no analysis")
+    ap.add_argument("--no-gif", action="store_true", help="report without the GIF animation")
+    ap.add_argument("--quiet", action="store_true", help="no progress messages")
+    ap.add_argument("--timeout", type=float, default=3600.0,
+                    help="wall seconds a trial may take (default 3600)")
+    ap.add_argument("--inside", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--force-inside", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    say = _say(args.quiet)
+
+    try:
+        cfg = trial_config.load(args.config)
+    except trial_config.ConfigError as e:
+        print(f"trial: config error: {e}", file=sys.stderr)
+        return 2
+
+    if args.inside:  # the process part, run by run_vcan_guest where vcan is up
+        out = Path(args.out)
+        result = out / "logs" / "inside.json"
+        result.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            parts = runner.run_inside(cfg, out, "vcan", say, args.timeout)
+            result.write_text(json.dumps({"ok": True, "parts": parts}))
+            return 0
+        except runner.TrialError as e:
+            result.write_text(json.dumps({"ok": False, "error": str(e)}))
+            print(f"trial: {e}", file=sys.stderr)
+            return 1
+
+    for exe in ("wb-sim", "wb-planner", "armjoint-board"):
+        if not (runner.bin_dir() / exe).exists():
+            print(f"trial: {runner.bin_dir() / exe} is missing: build first (make)",
+                  file=sys.stderr)
+            return 1
+    if shutil.which("lcm-logger") is None:
+        print("trial: lcm-logger is not installed (make setup installs liblcm-bin)",
+              file=sys.stderr)
+        return 1
+    transport = resolve_transport(args.transport or cfg["trial"]["transport"], say)
+    if transport == "inproc" and cfg["trial"]["backend"] == "fixed":
+        print("trial: trial.backend = \"fixed\" needs --transport vcan (the in-process boards "
+              "are the float build)", file=sys.stderr)
+        return 2
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = Path(args.out) if args.out else ROOT / "trials" / f"{cfg['trial']['name']}-{stamp}"
+    try:
+        prepare_folder(out, args.force)
+    except FileExistsError as e:
+        print(f"trial: {e}", file=sys.stderr)
+        return 2
+    (out / "config.toml").write_text(trial_config.to_toml(cfg))
+    say(f"trial '{cfg['trial']['name']}' -> {out}")
+
+    rc = 0
+    try:
+        if transport == "inproc":
+            parts = runner.run_inside(cfg, out, "inproc", say, args.timeout)
+        else:
+            parts = run_vcan_guest(out / "config.toml", out, say, args.timeout)
+        summary = make_summary(cfg, transport, parts, out)
+    except runner.TrialError as e:
+        print(f"trial: FAILED: {e}", file=sys.stderr)
+        summary = {"scenario": cfg["trial"]["name"], "transport": transport, "error": str(e)}
+        rc = 1
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    log = out / runner.LOG_NAME
+    if not args.no_report and log.exists() and log.stat().st_size > 0:
+        import contextlib
+        import io
+
+        from . import analyze
+        say("analysing the log")
+        a = ["--no-gif"] if args.no_gif else []
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints the report path: we do
+            ok = analyze.main([str(out)] + a) == 0
+        if not ok:
+            say("analysis failed (see above); summary.json is written")
+    if rc == 0:
+        outcome = "FELL (" + str(summary["fall_reason"]) + ")" if summary["fell"] else "did not fall"
+        say(f"done: {outcome}; trigger {summary['trigger_time_s']} s, contact "
+            f"{summary['contact_time_s']}, max pitch {summary['max_trunk_pitch_rad']:.3f} rad")
+        report = out / "report.md"
+        print(report if report.exists() else out / "summary.json")
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,299 @@
+"""Runs one wall-push trial: the processes of a trial, supervised, into a trial folder.
+
+In-process (`inproc`): lcm-logger and one wb-sim process that holds the simulation, the four
+joint boards (the firmware application on the in-process bus) and the planner.
+vcan: lcm-logger, `candump -L` of the robot bus, four armjoint-board processes, the wb-planner
+process and wb-sim, on SocketCAN vcan0 (robot bus) and vcan1 (plant bus); where the kernel has
+no CAN this part runs inside the QEMU guest of tools/vcan/vcan-run (`run_inside`), the rest
+(summary, analysis) on the host.
+
+Supervision: every component runs in its own session (process group). The trial ends when
+wb-sim exits; any other component exiting before that is a crash: the runner names it, stops
+the others (SIGTERM, then SIGKILL after a grace period) and keeps what was logged. Ctrl-C
+(SIGINT/SIGTERM to the runner) stops everything the same way. lcm-logger is stopped last,
+with SIGINT, so it flushes the log.
+"""
+from __future__ import annotations
+
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import config as trial_config
+
+ROOT = Path(__file__).resolve().parents[2]
+LOG_NAME = "trial.lcmlog"
+CANDUMP_NAME = "candump-robot.log"
+BITRATE = 1_000_000  # robot bus [bit/s] (firmware/protocol/README.md)
+
+
+class TrialError(RuntimeError):
+    """A trial that could not run to its end; the message names the component."""
+
+
+def bin_dir() -> Path:
+    return Path(os.environ.get("WB_BIN", ROOT / "build" / "host" / "bin"))
+
+
+def lcm_url(port: int) -> str:
+    # ttl=0: never leaves the machine; a port per trial keeps concurrent trials apart.
+    return f"udpm://239.255.76.67:{port}?ttl=0"
+
+
+def free_port() -> int:
+    return random.SystemRandom().randrange(20000, 60000)
+
+
+def sim_args(cfg: dict) -> list[str]:
+    """wb-sim's options for the trial part of a config (pushes, wall, duration, seed)."""
+    t, w = cfg["trial"], cfg["wall"]
+    a = ["--duration", repr(t["duration_s"]), "--seed", str(t["seed"]),
+         "--state-rate", repr(cfg["sim"]["state_rate_hz"])]
+    if t["stop_after_fall_s"] >= 0:
+        a += ["--stop-after-fall", repr(t["stop_after_fall_s"])]
+    if w["present"]:
+        a += ["--wall-distance", repr(w["distance_m"]), "--wall-incline", repr(w["incline_mu"]),
+              "--wall-friction", repr(w["friction"])]
+    else:
+        a += ["--no-wall", "--wall-distance", repr(w["distance_m"])]
+    for p in cfg["push"]:
+        d = p["direction"]
+        a += ["--push", ",".join([repr(p["start_s"]), repr(p["duration_s"]), repr(p["force_n"]),
+                                  repr(d[0]), repr(d[1]), repr(d[2]), p["point"]])]
+    return a
+
+
+def planner_args(cfg: dict) -> list[str]:
+    """The planner's options (shared by wb-sim --planner internal and wb-planner)."""
+    tr, s, al = cfg["trigger"], cfg["stiffness"], cfg["alpha"]
+    k = s["kcd"]
+    return ["--x-star", repr(tr["x_star_m"]), "--com-height", repr(tr["com_height_m"]),
+            "--debounce", repr(tr["debounce_s"]),
+            "--kcd", ",".join(repr(v) for v in (k[0][0], k[0][1], k[1][0], k[1][1])),
+            "--k-qf", repr(s["k_qf"]), "--k-qi-max", repr(s["k_qi_max"]),
+            "--k-qi-min", repr(s["k_qi_min"]), "--damping-c", repr(s["damping_c"]),
+            "--method", s["method"], "--alpha-min", repr(al["min"]),
+            "--alpha-rate", repr(al["rate_hz"]),
+            "--arms", "on" if cfg["arms"]["enabled"] else "off"]
+
+
+@dataclass
+class Component:
+    name: str
+    argv: list[str]
+    log: Path
+    stdout: Path | None = None
+    proc: subprocess.Popen | None = None
+    files: list = field(default_factory=list)
+
+    def start(self) -> None:
+        err = open(self.log, "wb")
+        out = open(self.stdout, "wb") if self.stdout else subprocess.DEVNULL
+        self.files = [err] + ([out] if self.stdout else [])
+        self.proc = subprocess.Popen(self.argv, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+                                     start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    def describe_exit(self) -> str:
+        rc = self.proc.returncode if self.proc else None
+        if rc is None:
+            return "still running"
+        if rc < 0:
+            return f"killed by signal {signal.Signals(-rc).name}"
+        return f"exit status {rc}"
+
+    def stop(self, sig: int = signal.SIGTERM, grace: float = 3.0) -> None:
+        if not self.alive():
+            self.close()
+            return
+        try:
+            os.killpg(self.proc.pid, sig)
+            self.proc.wait(timeout=grace)
+        except (ProcessLookupError, subprocess.TimeoutExpired):
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            self.proc.wait()
+        self.close()
+
+    def close(self) -> None:
+        for f in self.files:
+            f.close()
+        self.files = []
+
+    def tail(self, n: int = 5) -> str:
+        try:
+            lines = self.log.read_text(errors="replace").splitlines()
+        except OSError:
+            return ""
+        return "\n".join("    " + l for l in lines[-n:])
+
+
+def _wait_for(pred, timeout: float, what: str) -> None:
+    t0 = time.monotonic()
+    while not pred():
+        if time.monotonic() - t0 > timeout:
+            raise TrialError(what)
+        time.sleep(0.02)
+
+
+class Supervisor:
+    """Starts components, watches them, and stops all of them whatever happens."""
+
+    def __init__(self, progress=None):
+        self.components: list[Component] = []
+        self.progress = progress or (lambda m: None)
+
+    def start(self, c: Component) -> Component:
+        c.start()
+        self.components.append(c)
+        return c
+
+    def check_alive(self, except_: Component | None = None) -> None:
+        for c in self.components:
+            if c is not except_ and not c.alive():
+                raise TrialError(f"{c.name} stopped during the trial ({c.describe_exit()}); "
+                                 f"last lines of {c.log.name}:\n{c.tail()}")
+
+    def stop_all(self, logger: Component | None = None) -> None:
+        for c in reversed(self.components):
+            if c is not logger:
+                c.stop()
+        if logger is not None:
+            time.sleep(0.3)  # the last datagrams reach the logger
+            logger.stop(signal.SIGINT, grace=5.0)
+
+
+def run_inside(cfg: dict, out: Path, transport: str, progress=None,
+               sim_timeout_s: float = 3600.0) -> dict:
+    """Runs the trial's processes on this machine (for vcan: where vcan0/vcan1 are up) and
+    returns the merged component summaries. Raises TrialError naming a failed component."""
+    progress = progress or (lambda m: None)
+    b = bin_dir()
+    url = lcm_url(free_port())
+    sup = Supervisor(progress)
+    logs = out / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    config_text = out / "config.toml"
+    sim_summary = logs / "wb-sim-summary.json"
+    planner_summary = logs / "wb-planner-summary.json"
+    logger = None
+    interrupted = []
+
+    def on_signal(signum, _frame):
+        interrupted.append(signum)
+        raise KeyboardInterrupt
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        logger = sup.start(Component("lcm-logger", ["lcm-logger", f"--lcm-url={url}", "-f", "-q",
+                                                    str(out / LOG_NAME)], logs / "lcm-logger.log"))
+        _wait_for(lambda: (out / LOG_NAME).exists() or not logger.alive(), 10,
+                  "lcm-logger did not open its log within 10 s")
+        sup.check_alive()
+        sim = ["--lcm-url", url, "--config-text", str(config_text), "--summary", str(sim_summary)]
+        sim += sim_args(cfg)
+        if transport == "inproc":
+            sim += ["--transport", "inproc", "--planner", "internal"] + planner_args(cfg)
+        else:
+            sup.start(Component("candump", ["candump", "-L", "vcan0"], logs / "candump.log",
+                                stdout=out / CANDUMP_NAME))
+            board = "armjoint-board" + ("-fixed" if cfg["trial"]["backend"] == "fixed" else "")
+            boards = [sup.start(Component(f"board node {n} ({board})",
+                                          [str(b / board), "--node", str(n), "--bus", "vcan0",
+                                           "--plant", "vcan1", "--stats", str(logs / f"board{n}.json")],
+                                          logs / f"board{n}.log")) for n in (1, 2, 3, 4)]
+            _wait_for(lambda: all(c.log.stat().st_size > 0 or not c.alive() for c in boards), 30,
+                      "the board processes did not come up within 30 s")
+            sup.check_alive()
+            sup.start(Component("wb-planner", [str(b / "wb-planner"), "--lcm-url", url, "--bus",
+                                               "vcan0", "--summary", str(planner_summary)]
+                                + (["--wall-distance", repr(cfg["wall"]["distance_m"]),
+                                    "--wall-incline", repr(cfg["wall"]["incline_mu"])])
+                                + planner_args(cfg), logs / "wb-planner.log"))
+            sim += ["--transport", "vcan", "--bus", "vcan0", "--plant", "vcan1",
+                    "--planner", "external"]
+        simc = sup.start(Component("wb-sim", [str(b / "wb-sim")] + sim, logs / "wb-sim.log",
+                                   stdout=logs / "wb-sim.json"))
+        progress(f"running ({transport}): {cfg['trial']['duration_s']} s simulated")
+        t0 = time.monotonic()
+        last = 0.0
+        while simc.alive():
+            others = [c for c in sup.components if c is not simc and c.name != "wb-planner"]
+            for c in others:
+                if not c.alive():
+                    raise TrialError(f"{c.name} stopped during the trial ({c.describe_exit()}); "
+                                     f"last lines of {c.log.name}:\n{c.tail()}")
+            if time.monotonic() - t0 > sim_timeout_s:
+                raise TrialError(f"wb-sim did not finish within {sim_timeout_s} s")
+            if time.monotonic() - last > 5:
+                last = time.monotonic()
+                lines = simc.log.read_text(errors="replace").splitlines() if simc.log.exists() else []
+                if lines and lines[-1].startswith("wb-sim: t ="):
+                    progress(lines[-1].removeprefix("wb-sim: "))
+            time.sleep(0.05)
+        if simc.proc.returncode != 0:
+            raise TrialError(f"wb-sim failed ({simc.describe_exit()}):\n{simc.tail(8)}")
+        # the planner process exits on the simulation's end event
+        for c in sup.components:
+            if c.name == "wb-planner":
+                try:
+                    c.proc.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    raise TrialError("wb-planner did not exit after the end of the trial") from None
+                if c.proc.returncode != 0:
+                    raise TrialError(f"wb-planner failed ({c.describe_exit()}):\n{c.tail(8)}")
+    except KeyboardInterrupt:
+        sig = signal.Signals(interrupted[0]).name if interrupted else "SIGINT"
+        raise TrialError(f"interrupted ({sig}): every component stopped; the log up to here "
+                         f"is in {out / LOG_NAME}") from None
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        sup.stop_all(logger)
+    sim_part = json.loads(sim_summary.read_text())
+    if transport != "inproc":
+        sim_part["planner"] = json.loads(planner_summary.read_text())
+    return sim_part
+
+
+def _frame_bits():
+    sys.path.insert(0, str(ROOT / "tools"))
+    from can_busload import frame_bits  # noqa: E402  (tools/ is not a package)
+    return frame_bits
+
+
+def bus_load_from_candump(path: Path, sim_seconds: float) -> dict:
+    """Robot-bus load from a candump -L log, per simulated second (the lockstep runs at any
+    speed, so wall-clock timestamps mean nothing): worst-case bit stuffing per frame
+    (tools/can_busload.py frame_bits)."""
+    frame_bits = _frame_bits()
+    frames = bits = 0
+    for line in path.read_text(errors="replace").splitlines():
+        parts = line.split()
+        if len(parts) < 3 or "#" not in parts[2]:
+            continue
+        frames += 1
+        bits += frame_bits(len(parts[2].split("#", 1)[1]) // 2)
+    return {"source": "candump -L of vcan0", "frames": frames,
+            "load": bits / max(sim_seconds, 1e-9) / BITRATE, "bitrate": BITRATE}
+
+
+def bus_load_from_counts(planner: dict | None, sim_seconds: float) -> dict:
+    """In-process (no bus to record): the master's frame counts, each counted as a worst-case
+    8-byte frame, so an upper bound."""
+    p = planner or {}
+    frames = p.get("frames_sent", 0) + p.get("frames_received", 0)
+    return {"source": "master frame counts, 8-byte worst case", "frames": frames,
+            "load": frames * _frame_bits()(8) / max(sim_seconds, 1e-9) / BITRATE,
+            "bitrate": BITRATE}

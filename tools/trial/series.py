@@ -1,0 +1,224 @@
+"""A trial as arrays: the decoded log turned into the time series the metrics and figures use.
+
+The 500 Hz state is reduced while reading (slim_state) so a two-minute trial stays small; the
+other channels are rare and are kept as decoded. Everything here comes from the log alone (the
+configuration from WB_CONFIG's config_text), so the analysis needs no other file of the trial.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from . import config as trial_config
+from .logread import LogRead, read_log
+
+
+class SlimState(NamedTuple):
+    """The fields of robot_state_t the analysis uses."""
+    utime: int
+    seq: int
+    pitch: float
+    fallen: bool
+    hand_pos: tuple
+    hand_force: tuple
+    point_names: tuple
+    points: tuple
+
+
+class SlimStatus(NamedTuple):
+    """The fields of planner_status_t the analysis uses."""
+    utime: int
+    seq: int
+    triggered: bool
+    theta_th: float
+    board_rejected: tuple
+    decode_errors: int
+
+
+def _make_slim_state():
+    names_cache: list[tuple] = [()]
+
+    def slim(m: Any) -> SlimState:
+        names = tuple(m.point_names)
+        if names != names_cache[0]:
+            names_cache[0] = names  # share one tuple between the states that agree
+        return SlimState(int(m.utime), int(m.seq), float(m.pelvis_pitch), bool(m.fallen),
+                         tuple(tuple(r) for r in m.hand_pos),
+                         tuple(tuple(r) for r in m.hand_force),
+                         names_cache[0], tuple(tuple(r) for r in m.points))
+    return slim
+
+
+def slim_status(m: Any) -> SlimStatus:
+    return SlimStatus(int(m.utime), int(m.seq), bool(m.triggered), float(m.theta_th),
+                      tuple(int(x) for x in m.board_rejected), int(m.decode_errors))
+
+
+def transforms() -> dict:
+    """The per-channel reductions to pass to logread.read_log."""
+    return {"WB_STATE": _make_slim_state(), "WB_PLANNER": slim_status}
+
+
+@dataclass
+class ArmAlpha:
+    """One arm's WB_ALPHA series."""
+    t: np.ndarray
+    in_contact: np.ndarray
+    alpha: np.ndarray
+    dp: np.ndarray       # (n, 2)
+    hand: np.ndarray     # (n, 2)
+    contact_point: np.ndarray
+    k_q: np.ndarray      # (n, 2)
+
+
+@dataclass
+class Trial:
+    """What the log says about one trial."""
+    log: LogRead
+    t: np.ndarray                 # state times [s]
+    pitch: np.ndarray
+    fallen: np.ndarray
+    hand_force: np.ndarray        # (n, 2, 3)
+    hand_pos: np.ndarray          # (n, 2, 3)
+    points: np.ndarray            # (n, P, 3), NaN where a state had fewer points
+    point_names: tuple
+    config: dict | None           # parsed config_text (None when absent or not parsable)
+    config_error: str | None
+    config_defaulted: list[str]   # schema keys absent from config_text (default used)
+    config_msg: Any | None        # the trial_config_t
+    pushes: list                  # push_event_t in log order
+    plans: list                   # arm_plan_t
+    alpha: dict[int, ArmAlpha]
+    events: list                  # WB_EVENT planner_event_t
+    sim_events: list              # WB_SIM_EVENT planner_event_t
+    statuses: list[SlimStatus]
+    wall: dict | None = field(default=None)  # rho, mu, present, x_sh0, z_sh0
+
+    def wall_x(self, z: np.ndarray) -> np.ndarray | None:
+        """World x of the wall line at heights z (None when there is no wall or it is unknown)."""
+        w = self.wall
+        if not w or not w["present"]:
+            return None
+        return w["x_sh0"] + w["rho"] + w["mu"] * (np.asarray(z) - w["z_sh0"])
+
+    def first_event(self, kind: str, arm: int | None = None, sim: bool = False) -> Any | None:
+        for e in (self.sim_events if sim else self.events):
+            if e.kind == kind and (arm is None or e.arm == arm):
+                return e
+        return None
+
+
+# Keys of the simulation's own config description (wb::sim::describe, what wb-sim publishes when
+# it is run without the runner's --config-text) that mean a trial-schema key.
+SIM_ALIASES = {("wall", "present"): "enabled", ("wall", "distance_m"): "distance",
+               ("wall", "incline_mu"): "incline", ("wall", "friction"): "friction"}
+
+
+def parse_config(text: str) -> tuple[dict | None, str | None, list[str]]:
+    """config_text as a dict in the trial schema (tools/trial/config.py): (config, error, the
+    keys that were not in the text and got the schema default). The runner logs the expanded
+    trial config; a bare wb-sim logs its own description, whose wall keys are mapped."""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        return None, f"config_text is not TOML: {e}", []
+    out: dict = {}
+    defaulted: list[str] = []
+    for name, fields in trial_config.SCHEMA.items():
+        if name in trial_config.ARRAY_TABLES:
+            out[name] = raw.get(name, [])
+            continue
+        tab = raw.get(name) if isinstance(raw.get(name), dict) else {}
+        out[name] = {}
+        for k, f in fields.items():
+            alias = SIM_ALIASES.get((name, k))
+            if k in tab:
+                out[name][k] = tab[k]
+            elif alias and alias in tab:
+                out[name][k] = tab[alias]
+            else:
+                out[name][k] = f.default
+                defaulted.append(f"{name}.{k}")
+    return out, None, defaulted
+
+
+def _arr(rows: list, shape_tail: tuple) -> np.ndarray:
+    return np.array(rows, float).reshape((len(rows),) + shape_tail)
+
+
+def build(log: LogRead) -> Trial:
+    """Turns a LogRead (read with transforms()) into a Trial."""
+    st: list[SlimState] = log.messages["WB_STATE"]
+    t = np.array([s.utime for s in st], float) / 1e6
+    npts = max((len(s.points) for s in st), default=0)
+    pts = np.full((len(st), npts, 3), np.nan)
+    for i, s in enumerate(st):
+        if s.points:
+            pts[i, :len(s.points)] = s.points
+    names = max((s.point_names for s in st), key=len, default=())
+    cfg_msgs = log.messages["WB_CONFIG"]
+    cfg_msg = cfg_msgs[0] if cfg_msgs else None
+    cfg, cfg_err, cfg_defaulted = (parse_config(cfg_msg.config_text) if cfg_msg
+                                   else (None, "no WB_CONFIG", []))
+
+    alpha: dict[int, ArmAlpha] = {}
+    for arm in (0, 1):
+        ms = [m for m in log.messages["WB_ALPHA"] if m.arm == arm]
+        alpha[arm] = ArmAlpha(
+            t=np.array([m.utime for m in ms], float) / 1e6,
+            in_contact=np.array([bool(m.in_contact) for m in ms], bool),
+            alpha=np.array([m.alpha for m in ms], float),
+            dp=_arr([m.dp for m in ms], (2,)), hand=_arr([m.hand for m in ms], (2,)),
+            contact_point=_arr([m.contact_point for m in ms], (2,)),
+            k_q=_arr([m.k_q for m in ms], (2,)))
+
+    tr = Trial(log=log, t=t, pitch=np.array([s.pitch for s in st], float),
+               fallen=np.array([s.fallen for s in st], bool),
+               hand_force=_arr([s.hand_force for s in st], (2, 3)),
+               hand_pos=_arr([s.hand_pos for s in st], (2, 3)),
+               points=pts, point_names=names, config=cfg, config_error=cfg_err,
+               config_defaulted=cfg_defaulted,
+               config_msg=cfg_msg, pushes=list(log.messages["WB_PUSH"]),
+               plans=list(log.messages["WB_PLAN"]), alpha=alpha,
+               events=list(log.messages["WB_EVENT"]),
+               sim_events=list(log.messages["WB_SIM_EVENT"]),
+               statuses=list(log.messages["WB_PLANNER"]))
+    tr.wall = _wall(tr)
+    return tr
+
+
+def _wall(tr: Trial) -> dict | None:
+    """The wall line in the world: the sim defines it in the shoulder frame of the first state
+    (midpoint of the two shoulder points), x = x_sh0 + rho + mu (z - z_sh0)."""
+    rho = mu = None
+    if tr.config_msg is not None:
+        rho, mu = float(tr.config_msg.wall_distance), float(tr.config_msg.wall_incline)
+    elif tr.plans:
+        rho, mu = float(tr.plans[0].rho), float(tr.plans[0].mu)
+    elif tr.config:
+        rho, mu = tr.config["wall"]["distance_m"], tr.config["wall"]["incline_mu"]
+    if rho is None or not len(tr.t):
+        return None
+    names = list(tr.point_names)
+    if "r_shoulder" not in names or "l_shoulder" not in names:
+        return None
+    sh = 0.5 * (tr.points[0, names.index("r_shoulder")] + tr.points[0, names.index("l_shoulder")])
+    if not np.all(np.isfinite(sh)):
+        return None
+    present = bool(tr.config["wall"]["present"]) if tr.config else True
+    first_seq = tr.log.seqs["WB_STATE"][0] if tr.log.seqs["WB_STATE"] else None
+    return {"rho": rho, "mu": mu, "present": present, "x_sh0": float(sh[0]),
+            "z_sh0": float(sh[2]), "first_state_seq": first_seq}
+
+
+def load(path, progress=None) -> Trial:
+    """Reads and builds in one call (what the CLI and the tests use)."""
+    return build(read_log(path, transforms(), progress))
+
+
+def finite(x: float) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
