@@ -2,7 +2,10 @@
 #   make            build the host side (build/host: firmware libraries, sim, planner, tests)
 #   make firmware   build the flashable images, the manifest, and the on-target test images
 #   make test       set up, build everything, run every test (ctest)
-#   make hil        the scripted HIL session over vcan (boards + master + plant stand-in)
+#   make hil        the main job: the wall-push trial (SCENARIO=paper; TRANSPORT=auto|inproc|vcan,
+#                   OUT=folder) with its report; prints where the report is
+#   make sweep      push-survival sweep, arms against stabilizer only (SWEEP_ARGS=...)
+#   make hil-script the scripted HIL session over vcan (boards + scripted master + plant stand-in)
 #   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed
 #   make fuzz       the long fuzz run of the board frame handler (FUZZ_RUNS per backend)
 #   make setup      install the Debian packages and the Python venv (.venv)
@@ -16,12 +19,19 @@ CMAKE_HOST := cmake -S host_sim -G Ninja -DWB_FW_BUILD=$(BUILD)/firmware -DWB_PY
 
 FUZZ_RUNS ?= 10000000
 
-.PHONY: all setup host firmware test bench fuzz hil clean help
+SCENARIO ?= paper
+TRANSPORT ?=
+OUT ?=
+SWEEP_ARGS ?=
+REL := $(BUILD)/rel
+TRIAL_ENV := WB_BIN=$(REL)/bin WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
+
+.PHONY: all setup host firmware test bench fuzz hil hil-script sweep trial-build clean help
 
 all: host
 
 help:
-	@sed -n '2,10p' Makefile
+	@sed -n '2,13p' Makefile
 
 setup:
 	@bash tools/setup.sh
@@ -46,7 +56,20 @@ bench: setup
 	$(PY) tools/bench_core.py --fw-build $(BUILD)/firmware --host-build $(BUILD)/bench
 	$(PY) tools/bench_planner.py --build $(BUILD)/bench
 
-hil: setup
+# Trials run the Release build of the trial programs (build/rel; the test build is ASan).
+trial-build: setup
+	@$(CMAKE_HOST) -B $(REL) -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
+	@cmake --build $(REL) -j $(JOBS) --target wb-sim wb-planner armjoint-board armjoint-board-fixed \
+	    wb_lcmtypes_gen
+
+hil: trial-build
+	@$(TRIAL_ENV) $(PY) -m tools.trial.run tools/scenarios/$(SCENARIO).toml \
+	    $(if $(TRANSPORT),--transport $(TRANSPORT)) $(if $(OUT),--out $(OUT))
+
+sweep: trial-build
+	@$(TRIAL_ENV) $(PY) -m tools.trial.sweep $(SWEEP_ARGS)
+
+hil-script: setup
 	@$(MAKE) --no-print-directory host
 	tools/hil_session.sh $(HIL_OUT)
 

@@ -3,7 +3,7 @@
 # plant stand-in (tests/vcan/hil_master.c), candump of both buses; inside tools/vcan/vcan-run
 # (a QEMU guest where the kernel has no CAN). Writes OUT_DIR (default build/hil/<time>) with
 # master.log, board<N>.json/.log and candump.log, and prints the decoded frame summary.
-#   tools/hil_session.sh [OUT_DIR]        (make hil runs it after building)
+#   tools/hil_session.sh [OUT_DIR]        (make hil-script runs it after building)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then

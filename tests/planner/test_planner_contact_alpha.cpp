@@ -80,5 +80,37 @@ int main() {
         CHECK_NEAR(ca.wall_distance(Vec2(0.32, 0.1)), 0.0, 1e-12);
         CHECK(ca.wall_distance(Vec2(0.25, 0.0)) < 0);
     });
+    // Rule (a): the trunk has moved toward the wall since the plan, so the wall (in the shoulder
+    // frame) is nearer than the planned hand position: the hand stops 8 cm short of its target.
+    check::run("hand_stopped_short_of_its_target_is_contact", [&] {
+        ContactAlpha ca(arm, k_c, k_cd, 0.30, 0.0, ap);
+        ca.set_target(Vec2(0.30, 0.05));
+        for (int k = 0; k <= 60; ++k) {
+            double t = k * 0.005;
+            (void)ca.update(t, angles_for(arm, Vec2(std::min(0.12 + 0.5 * t, 0.22), 0.05)));
+        }
+        CHECK(ca.in_contact());
+        // stopped at t = 0.2 s; the 20 ms hold counts from the first still cycle
+        CHECK(ca.contact_time() >= 0.2 + 0.02 - 1e-9 && ca.contact_time() <= 0.2 + 0.03);
+        CHECK_NEAR(ca.contact_point().x(), 0.22, 1e-6);
+    });
+    check::run("hand_reaching_its_target_in_the_air_is_not_contact", [&] {
+        // wall farther than planned: the hand arrives at its target and stays there
+        ContactAlpha ca(arm, k_c, k_cd, 0.40, 0.0, ap);
+        ca.set_target(Vec2(0.25, 0.05));
+        for (int k = 0; k <= 80; ++k) {
+            double t = k * 0.005;
+            (void)ca.update(t, angles_for(arm, Vec2(std::min(0.12 + 0.5 * t, 0.25), 0.05)));
+        }
+        CHECK(!ca.in_contact());
+    });
+    check::run("hand_not_yet_moving_is_not_contact", [&] {
+        // right after the trigger the hand is far from its target and still: no contact until it
+        // has approached the target at all
+        ContactAlpha ca(arm, k_c, k_cd, 0.30, 0.0, ap);
+        ca.set_target(Vec2(0.30, 0.05));
+        for (int k = 0; k <= 40; ++k) (void)ca.update(k * 0.005, angles_for(arm, Vec2(0.05, -0.35)));
+        CHECK(!ca.in_contact());
+    });
     return check::summary("planner_contact_alpha");
 }

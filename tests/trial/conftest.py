@@ -41,3 +41,7 @@ def lcm_types(tmp_path_factory):
                    (ROOT / "lcmtypes").glob("*.lcm")), check=True)
     os.environ["WB_LCMTYPES_PYTHON"] = str(d)
     return d
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "vcan: runs over SocketCAN vcan (the QEMU guest here)")

@@ -93,11 +93,14 @@ def prepare_folder(out: Path, force: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
-def run_vcan_guest(cfg_path: Path, out: Path, say, timeout: float) -> dict:
+def run_vcan_guest(cfg_path: Path, out: Path, say, timeout: float,
+                   inject_kill: str | None = None) -> dict:
     """The process part inside tools/vcan/vcan-run (native vcan or the QEMU guest)."""
     cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", str(int(timeout)), "--",
            sys.executable, "-m", "tools.trial.run", str(cfg_path), "--out", str(out),
-           "--transport", "vcan", "--inside", "--force-inside"]
+           "--transport", "vcan", "--inside"]
+    if inject_kill:
+        cmd += ["--inject-kill", inject_kill]
     say("starting the vcan environment (tools/vcan/vcan-run; a QEMU guest where the kernel "
         "has no CAN)")
     r = subprocess.run(cmd, cwd=ROOT, stdin=subprocess.DEVNULL)
@@ -126,8 +129,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quiet", action="store_true", help="no progress messages")
     ap.add_argument("--timeout", type=float, default=3600.0,
                     help="wall seconds a trial may take (default 3600)")
+    ap.add_argument("--inject-kill", metavar="NAME@S", help=argparse.SUPPRESS)  # tests only
     ap.add_argument("--inside", action="store_true", help=argparse.SUPPRESS)
-    ap.add_argument("--force-inside", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     say = _say(args.quiet)
 
@@ -141,12 +144,14 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out)
         result = out / "logs" / "inside.json"
         result.parent.mkdir(parents=True, exist_ok=True)
+        stopped: list = []
         try:
-            parts = runner.run_inside(cfg, out, "vcan", say, args.timeout)
-            result.write_text(json.dumps({"ok": True, "parts": parts}))
+            parts = runner.run_inside(cfg, out, "vcan", say, args.timeout, args.inject_kill,
+                                      stopped)
+            result.write_text(json.dumps({"ok": True, "parts": parts, "stopped": stopped}))
             return 0
         except runner.TrialError as e:
-            result.write_text(json.dumps({"ok": False, "error": str(e)}))
+            result.write_text(json.dumps({"ok": False, "error": str(e), "stopped": stopped}))
             print(f"trial: {e}", file=sys.stderr)
             return 1
 
@@ -177,9 +182,14 @@ def main(argv: list[str] | None = None) -> int:
     rc = 0
     try:
         if transport == "inproc":
-            parts = runner.run_inside(cfg, out, "inproc", say, args.timeout)
+            stopped: list = []
+            try:
+                parts = runner.run_inside(cfg, out, "inproc", say, args.timeout,
+                                          args.inject_kill, stopped)
+            finally:
+                (out / "logs" / "stopped.json").write_text(json.dumps(stopped))
         else:
-            parts = run_vcan_guest(out / "config.toml", out, say, args.timeout)
+            parts = run_vcan_guest(out / "config.toml", out, say, args.timeout, args.inject_kill)
         summary = make_summary(cfg, transport, parts, out)
     except runner.TrialError as e:
         print(f"trial: FAILED: {e}", file=sys.stderr)

@@ -175,10 +175,19 @@ class Supervisor:
 
 
 def run_inside(cfg: dict, out: Path, transport: str, progress=None,
-               sim_timeout_s: float = 3600.0) -> dict:
+               sim_timeout_s: float = 3600.0, inject_kill: str | None = None,
+               stopped: list | None = None) -> dict:
     """Runs the trial's processes on this machine (for vcan: where vcan0/vcan1 are up) and
-    returns the merged component summaries. Raises TrialError naming a failed component."""
+    returns the merged component summaries. Raises TrialError naming a failed component.
+
+    inject_kill "NAME@S" (fault injection for the tests): SIGKILL the first component whose name
+    starts with NAME, S wall seconds after wb-sim started. `stopped`, when given, receives
+    (name, exit description) of every component once all are stopped."""
     progress = progress or (lambda m: None)
+    kill_name, kill_after = None, 0.0
+    if inject_kill:
+        kill_name, _, t = inject_kill.rpartition("@")
+        kill_after = float(t)
     b = bin_dir()
     url = lcm_url(free_port())
     sup = Supervisor(progress)
@@ -227,8 +236,14 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                                    stdout=logs / "wb-sim.json"))
         progress(f"running ({transport}): {cfg['trial']['duration_s']} s simulated")
         t0 = time.monotonic()
-        last = 0.0
+        last, shown = 0.0, ""
         while simc.alive():
+            if kill_name is not None and time.monotonic() - t0 >= kill_after:
+                victim = next(c for c in sup.components if c.name.startswith(kill_name))
+                progress(f"fault injection: SIGKILL {victim.name}")
+                os.killpg(victim.proc.pid, signal.SIGKILL)
+                victim.proc.wait()
+                kill_name = None
             others = [c for c in sup.components if c is not simc and c.name != "wb-planner"]
             for c in others:
                 if not c.alive():
@@ -239,8 +254,9 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
             if time.monotonic() - last > 5:
                 last = time.monotonic()
                 lines = simc.log.read_text(errors="replace").splitlines() if simc.log.exists() else []
-                if lines and lines[-1].startswith("wb-sim: t ="):
-                    progress(lines[-1].removeprefix("wb-sim: "))
+                if lines and lines[-1].startswith("wb-sim: t =") and lines[-1] != shown:
+                    shown = lines[-1]
+                    progress(shown.removeprefix("wb-sim: "))
             time.sleep(0.05)
         if simc.proc.returncode != 0:
             raise TrialError(f"wb-sim failed ({simc.describe_exit()}):\n{simc.tail(8)}")
@@ -261,6 +277,8 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         for s, h in old.items():
             signal.signal(s, h)
         sup.stop_all(logger)
+        if stopped is not None:
+            stopped.extend((c.name, c.describe_exit()) for c in sup.components)
     sim_part = json.loads(sim_summary.read_text())
     if transport != "inproc":
         sim_part["planner"] = json.loads(planner_summary.read_text())

@@ -1,0 +1,223 @@
+"""The trial runner end to end (tools/trial/run.py): a short paper trial in-process reaches the
+wall and does not fall while the stabilizer-only control with the same push falls; the same
+trial over vcan (in the QEMU guest where the kernel has no CAN) gives the same summary.json
+numbers; the log analysis reproduces summary.json; bad input stops before anything starts; a
+component killed mid-trial is named, everything is stopped and the log is kept."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("WB_BIN") or
+           Path(os.environ.get("WB_HOST_BUILD", ROOT / "build" / "host")) / "bin")
+PAPER = ROOT / "tools" / "scenarios" / "paper.toml"
+
+pytestmark = pytest.mark.skipif(not (BIN / "wb-sim").exists(),
+                                reason=f"no {BIN}/wb-sim: build the host side first (make)")
+
+
+def run(args: list[str], timeout: float = 1200) -> subprocess.CompletedProcess:
+    env = dict(os.environ, WB_BIN=str(BIN), MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "tools.trial.run"] + args, cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def short_paper(tmp: Path, arms: bool = True, duration: float = 1.2) -> Path:
+    """The paper scenario cut to its first push (the one that makes it reach the wall)."""
+    raw = tomllib.loads(PAPER.read_text())
+    raw["trial"].update(duration_s=duration, name="paper_short" if arms else "control_short")
+    raw["push"] = raw["push"][:1]
+    raw.setdefault("arms", {})["enabled"] = arms
+    sys.path.insert(0, str(ROOT))
+    from tools.trial import config
+
+    p = tmp / ("paper_short.toml" if arms else "control_short.toml")
+    p.write_text(config.to_toml(config.expand(raw)))
+    return p
+
+
+@pytest.fixture(scope="module")
+def inproc_trial(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("inproc")
+    out = tmp / "trial"
+    r = run([str(short_paper(tmp)), "--out", str(out), "--transport", "inproc", "--no-gif"])
+    assert r.returncode == 0, r.stderr
+    return out, json.loads((out / "summary.json").read_text()), r
+
+
+def test_paper_trial_reaches_the_wall_and_does_not_fall(inproc_trial):
+    out, s, r = inproc_trial
+    assert Path(r.stdout.strip()) == out / "report.md"
+    assert s["fell"] is False and s["error"] is None
+    th = s["theta_th_rad"]
+    assert th == pytest.approx(math.atan(0.01 / 0.39), abs=1e-12)  # eq. 1, paper.toml
+    assert 0.5 < s["trigger_time_s"] < 0.8  # after the push starts, before the chest could touch
+    for hand in ("right", "left"):
+        assert s["trigger_time_s"] < s["contact_time_s"][hand] < 1.0
+        assert s["peak_hand_force_N"][hand] > 20  # it leans on the wall
+        lo, hi = s["alpha_range"][hand]
+        assert 0.3 - 1e-12 <= lo <= hi <= 1.0  # [alpha_min, 1]
+    assert s["max_trunk_pitch_rad"] > th
+    o = s["optimization"]
+    assert o["status"] == "ok" and o["feasible"] and not o["fallback"]
+    assert o["k_qi"] == pytest.approx([120, 120])  # Fig. 4a
+    assert s["rejected_frames"] == {"1": 0, "2": 0, "3": 0, "4": 0} and s["decode_errors"] == 0
+    assert 0.05 < s["bus_load"]["load"] < 0.6
+    for f in ("trial.lcmlog", "config.toml", "report.md", "figures/pitch.png",
+              "figures/ellipses.png", "figures/hand_stiffness.png", "figures/alpha_dp.png",
+              "figures/filmstrip.png"):
+        assert (out / f).stat().st_size > 0, f
+
+
+def test_control_with_the_same_push_falls(tmp_path):
+    out = tmp_path / "trial"
+    r = run([str(short_paper(tmp_path, arms=False)), "--out", str(out), "--transport",
+             "inproc", "--no-report"])
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["fell"] is True and s["fall_reason"] == "trunk touches the wall"
+    assert s["optimization"] is None and s["contact_time_s"] == {"right": None, "left": None}
+
+
+def _close(a, b, path=""):
+    """Recursive equality, floats within 1e-9 relative (the log stores doubles exactly; the
+    analysis recomputes norms and maxima the same way)."""
+    if isinstance(a, dict):
+        assert set(a) == set(b), path
+        for k in a:
+            _close(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            _close(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        assert b == pytest.approx(a, rel=1e-9, abs=1e-12), path
+    else:
+        assert a == b, path
+
+
+COMPARED = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_trunk_pitch_rad",
+            "final_trunk_pitch_rad", "peak_hand_force_N", "theta_th_rad", "trigger_time_s",
+            "contact_time_s", "alpha_range", "rejected_frames", "decode_errors")
+
+
+def test_analysis_of_the_log_reproduces_summary(inproc_trial):
+    out, s, _ = inproc_trial
+    env = dict(os.environ, MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-m", "tools.trial.analyze", str(out), "--json",
+                        "--no-gif", "--out", str(out / "reanalysis")], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    m = json.loads(r.stdout)
+    for k in COMPARED:
+        _close(s[k], m[k], k)
+    o = s["optimization"]
+    for k in ("method", "norm", "status", "feasible", "fallback", "q", "q_urdf", "k_qi", "k_q",
+              "cost", "solve_time_us"):
+        _close(o[k], m["optimization"][k], f"optimization.{k}")
+    assert m["log_integrity"]["gaps"] == {} and m["log_integrity"]["truncated"] is False
+
+
+@pytest.mark.vcan
+def test_vcan_trial_gives_the_same_summary(inproc_trial, tmp_path):
+    _, s, _ = inproc_trial
+    out = tmp_path / "trial"
+    r = run([str(short_paper(tmp_path)), "--out", str(out), "--transport", "vcan",
+             "--no-report"], timeout=1800)
+    assert r.returncode == 0, r.stderr[-3000:]
+    v = json.loads((out / "summary.json").read_text())
+    assert v["transport"] == "vcan" and s["transport"] == "inproc"
+    for k in COMPARED:
+        _close(s[k], v[k], k)
+    for k in ("q", "q_urdf", "k_qi", "k_q", "cost", "status"):
+        _close(s["optimization"][k], v["optimization"][k], k)
+    # the robot bus as recorded by candump carries exactly the frames the master counted
+    assert v["bus_load"]["source"].startswith("candump")
+    assert v["bus_load"]["frames"] == s["bus_load"]["frames"]
+    assert (out / "candump-robot.log").stat().st_size > 0
+
+
+# ---- bad input: nothing starts, nothing is overwritten ---------------------------------------
+
+BAD = [
+    ("[trial]\nduration_s = 2.0\ncolour = 'red'\n", "trial.colour: unknown key"),
+    ("[wall]\ndistance_m = 'far'\n", "wall.distance_m: 'far' is not a number"),
+    ("[wall]\ndistance_m = 5.0\n", "wall.distance_m: 5.0 is out of range; expected a float in "
+                                   "[0.05, 2.0]"),
+    ("[[push]]\nforce_n = -3.0\n", "push[0].force_n: -3.0 is out of range"),
+]
+
+
+@pytest.mark.parametrize("text,message", BAD)
+def test_bad_config_names_the_field_and_starts_nothing(tmp_path, text, message):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    out = tmp_path / "trial"
+    r = run([str(cfg), "--out", str(out)])
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert not out.exists()
+
+
+def test_missing_config_file(tmp_path):
+    r = run([str(tmp_path / "nope.toml"), "--out", str(tmp_path / "trial")])
+    assert r.returncode == 2 and "nope.toml: no such file" in r.stderr
+    assert not (tmp_path / "trial").exists()
+
+
+def test_existing_trial_folder_is_not_overwritten(tmp_path):
+    out = tmp_path / "trial"
+    out.mkdir()
+    (out / "summary.json").write_text("precious")
+    r = run([str(PAPER), "--out", str(out), "--transport", "inproc"])
+    assert r.returncode == 2 and "--force" in r.stderr
+    assert (out / "summary.json").read_text() == "precious"
+
+
+# ---- a component dies mid-trial ---------------------------------------------------------------
+
+def _log_states(out: Path) -> int:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-m", "tools.trial.analyze", str(out), "--json",
+                        "--no-gif", "--out", str(out / "reanalysis")], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)["messages"]["WB_STATE"]
+
+
+def test_killed_logger_is_named_and_everything_stops(tmp_path):
+    out = tmp_path / "trial"
+    r = run([str(short_paper(tmp_path, duration=30.0)), "--out", str(out), "--transport",
+             "inproc", "--no-report", "--inject-kill", "lcm-logger@1.0"])
+    assert r.returncode == 1
+    assert "lcm-logger stopped during the trial (killed by signal SIGKILL)" in r.stderr
+    stopped = dict(json.loads((out / "logs" / "stopped.json").read_text()))
+    assert stopped["lcm-logger"] == "killed by signal SIGKILL"
+    assert all(v != "still running" for v in stopped.values()), stopped  # no orphan
+    s = json.loads((out / "summary.json").read_text())
+    assert "lcm-logger" in s["error"]
+    assert _log_states(out) > 10  # what was logged before the crash is analysable
+
+
+@pytest.mark.vcan
+def test_killed_board_process_is_named_and_log_kept(tmp_path):
+    out = tmp_path / "trial"
+    r = run([str(short_paper(tmp_path, duration=30.0)), "--out", str(out), "--transport",
+             "vcan", "--no-report", "--inject-kill", "board node 2@8"], timeout=1800)
+    assert r.returncode == 1, r.stderr[-2000:]
+    assert "board node 2 (armjoint-board) stopped during the trial (killed by signal SIGKILL)" \
+        in r.stderr
+    inside = json.loads((out / "logs" / "inside.json").read_text())
+    stopped = dict(inside["stopped"])
+    assert set(stopped) >= {"lcm-logger", "candump", "wb-planner", "wb-sim",
+                            *(f"board node {n} (armjoint-board)" for n in (1, 2, 3, 4))}
+    assert all(v != "still running" for v in stopped.values()), stopped
+    assert _log_states(out) > 10
