@@ -1,0 +1,650 @@
+"""Push-survival sweep: many wall-push trials over push impulse and wall distance.
+
+    python -m tools.trial.sweep [--base CONFIG] [--impulses GRID] [--push-duration S]
+                                [--walls L[,L...]] [--duration S] [--refine STEP]
+                                [--jobs N] [--cluster ADDRESS] [--out DIR] [--force] [--quiet]
+
+For every wall distance L and impulse J two trials run: the arm strategy (arms.enabled = true)
+and the stabilizer-only control (arms.enabled = false). Each has one push on both shoulders,
+toward the wall, starting at 0.5 s, with force J / push_duration; everything else comes from the
+base scenario (default tools/scenarios/paper.toml), whose own pushes are removed. The trigger's
+x* follows the wall: the base's L - x* (0.01 m in paper.toml: theta_th = atan(0.01 / h) =
+0.026 rad) is kept for every L, i.e. x* = L - (L_base - x*_base); the sweep says so.
+
+Each trial is one `wb-sim --planner internal --transport inproc` process (no LCM log, no
+report; the options come from tools/trial/runner.py sim_args and planner_args), on the binaries
+of WB_BIN (default build/host/bin; a Release build is much faster than the ASan debug build).
+The trials run on a local process pool (--jobs, default the number of CPUs) or, with
+--cluster ADDRESS, on a Dask distributed cluster (`distributed.Client(ADDRESS)`; `local`
+starts a LocalCluster of --jobs single-threaded worker processes in-process). Ray is not
+supported (Dask only). The same task function runs under both; on a remote cluster every worker
+must see this repository and the WB_BIN folder at the same paths (a shared file system).
+
+GRID: comma-separated values and START:STOP:STEP ranges (STOP included), in N s, e.g.
+`2:40:2` or `2:40:2,15,17`. --refine STEP adds, after the first pass, the impulses at STEP
+between the largest survived impulse of each strategy and the next one of the grid (where
+survival changes), and runs those too.
+
+Writes into DIR (default sweeps/<base name>-<date>-<time>):
+
+    sweep.csv      one row per trial: L, impulse, force, arms, fell, fall reason and time,
+                   max trunk pitch, trigger time, hand contact times, wall seconds, error
+    sweep.json     per L and strategy the largest survived impulse (the largest J such that
+                   every J' <= J of the grid survived) and the plain maximum survived, the
+                   ratio arms / control, and the sweep's settings
+    survival.png   survival (1 = did not fall) against impulse, one line per strategy, one
+                   panel per L, the largest survived impulse of each marked
+
+and prints one result line per L. A trial whose wb-sim fails (non-zero exit, timeout) is
+recorded with its error in sweep.csv, counted, and never counts as survived.
+
+Exit status: 0 every trial ran (whatever its outcome), 1 some trial failed or wb-sim is missing,
+2 bad option (an empty or negative impulse grid, a wall distance or push outside the config
+schema's range, a bad base config, an --out folder with results and no --force), all checked
+before anything runs; 130 interrupted (what finished is written).
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import csv
+import datetime
+import importlib
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+from . import config as trial_config
+from . import runner
+
+ROOT = runner.ROOT
+DEFAULT_BASE = ROOT / "tools" / "scenarios" / "paper.toml"
+PUSH_START_S = 0.5
+RESULT_FILES = ("sweep.csv", "sweep.json", "survival.png")
+STRATEGIES = ((True, "arms"), (False, "stabilizer_only"))
+LABELS = {"arms": "arms on the wall", "stabilizer_only": "stabilizer only (control)"}
+CSV_FIELDS = ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms", "fell", "fall_reason",
+              "fall_time_s", "max_trunk_pitch_rad", "trigger_time_s", "contact_right_s",
+              "contact_left_s", "wall_time_s", "error")
+
+
+class UsageError(ValueError):
+    """A bad option: exit status 2, the message names the option."""
+
+
+# ---------------------------------------------------------------------------- options
+
+def parse_grid(text: str, option: str = "--impulses") -> list[float]:
+    """'2:40:2,15,17' -> sorted unique values; STOP included; rounded to 1e-9."""
+    vals: list[float] = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        try:
+            if ":" in part:
+                bits = part.split(":")
+                if len(bits) != 3:
+                    raise UsageError(f"{option}: {part!r} is not START:STOP:STEP")
+                a, b, s = (float(x) for x in bits)
+                if not all(math.isfinite(x) for x in (a, b, s)):
+                    raise UsageError(f"{option}: {part!r} is not finite")
+                if s <= 0:
+                    raise UsageError(f"{option}: step of {part!r} must be positive")
+                n = math.floor((b - a) / s + 1e-9)
+                vals += [a + i * s for i in range(n + 1)]
+            else:
+                v = float(part)
+                if not math.isfinite(v):
+                    raise UsageError(f"{option}: {part!r} is not finite")
+                vals.append(v)
+        except ValueError as e:
+            if isinstance(e, UsageError):
+                raise
+            raise UsageError(f"{option}: {part!r} is not a number or START:STOP:STEP") from None
+    vals = sorted({round(v, 9) for v in vals})
+    if not vals:
+        raise UsageError(f"{option}: the grid {text!r} is empty")
+    neg = [v for v in vals if v < 0]
+    if neg:
+        raise UsageError(f"{option}: negative impulse {neg[0]:g} N s (impulses are >= 0)")
+    return vals
+
+
+def parse_walls(text: str) -> list[float]:
+    vals = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        try:
+            v = float(part)
+        except ValueError:
+            raise UsageError(f"--walls: {part!r} is not a number") from None
+        if not math.isfinite(v):
+            raise UsageError(f"--walls: {part!r} is not finite")
+        vals.append(round(v, 9))
+    if not vals:
+        raise UsageError(f"--walls: {text!r} names no wall distance")
+    return sorted(set(vals))
+
+
+def _option_of(msg: str) -> str:
+    """The sweep option behind a config field named in a ConfigError."""
+    if msg.startswith("wall."):
+        return "--walls"
+    if msg.startswith("trigger.x_star_m"):
+        return "--walls (x* = L - offset)"
+    if msg.startswith("push[0].force_n"):
+        return "--impulses (force = J / push duration)"
+    if msg.startswith("push[0].duration_s"):
+        return "--push-duration"
+    if msg.startswith("trial.duration_s") or msg.startswith("push[0].start_s"):
+        return "--duration"
+    return "--base"
+
+
+def make_config(base_raw: dict, wall: float, x_star: float, impulse: float, push_s: float,
+                arms: bool, duration: float | None) -> dict:
+    """The expanded config of one trial (ConfigError if out of the schema)."""
+    raw = copy.deepcopy(base_raw)
+    raw.setdefault("trial", {})
+    if duration is not None:
+        raw["trial"]["duration_s"] = duration
+    raw.setdefault("wall", {})["distance_m"] = wall
+    raw.setdefault("trigger", {})["x_star_m"] = x_star
+    raw.setdefault("arms", {})["enabled"] = arms
+    raw["push"] = [{"start_s": PUSH_START_S, "duration_s": push_s,
+                    "force_n": impulse / push_s, "direction": [1.0, 0.0, 0.0],
+                    "point": "both_shoulders"}]
+    return trial_config.expand(raw)
+
+
+def plan(base_raw: dict, base_cfg: dict, walls, impulses, push_s, duration) -> list[dict]:
+    """Every trial's task (argv and identity), checking every config first."""
+    offset = base_cfg["wall"]["distance_m"] - base_cfg["trigger"]["x_star_m"]
+    tasks = []
+    for L in walls:
+        x_star = round(L - offset, 9)
+        for J in impulses:
+            for arms, strat in STRATEGIES:
+                try:
+                    cfg = make_config(base_raw, L, x_star, J, push_s, arms, duration)
+                except trial_config.ConfigError as e:
+                    raise UsageError(f"{_option_of(str(e))}: L = {L:g} m, J = {J:g} N s: "
+                                     f"{e}") from None
+                tasks.append({"wall_m": L, "x_star_m": x_star, "impulse_Ns": J,
+                              "force_N": J / push_s, "arms": arms, "strategy": strat,
+                              "theta_th_rad": trial_config.theta_threshold(cfg),
+                              "args": runner.sim_args(cfg) + runner.planner_args(cfg)})
+    return tasks
+
+
+# ---------------------------------------------------------------------------- the task
+
+def run_trial(task: dict) -> dict:
+    """One trial: wb-sim in a temporary folder; returns the task's identity and outcome.
+
+    Self-contained (runs in a pool process or a Dask worker): never raises for a failed trial,
+    it returns the error."""
+    t0 = time.monotonic()
+    out = {k: task[k] for k in ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms",
+                                "strategy")}
+    out.update(fell=None, fall_reason=None, fall_time_s=None, max_trunk_pitch_rad=None,
+               trigger_time_s=None, contact_right_s=None, contact_left_s=None, error=None)
+    with tempfile.TemporaryDirectory(prefix="wb-sweep-") as d:
+        summary = Path(d) / "summary.json"
+        argv = [str(Path(task["bin"]) / "wb-sim"), "--planner", "internal", "--transport",
+                "inproc", "--quiet", "--summary", str(summary)] + task["args"]
+        try:
+            r = subprocess.run(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, timeout=task["timeout_s"])
+            if r.returncode != 0:
+                tail = r.stderr.decode(errors="replace").strip().splitlines()[-3:]
+                how = (f"killed by signal {-r.returncode}" if r.returncode < 0
+                       else f"exit status {r.returncode}")
+                out["error"] = f"wb-sim {how}: " + " | ".join(tail)
+            else:
+                s = json.loads(summary.read_text())
+                sim, pl = s.get("sim") or {}, s.get("planner") or {}
+                contact = pl.get("contact_time_s") or {}
+                out.update(fell=bool(sim.get("fell")), fall_reason=sim.get("fall_reason"),
+                           fall_time_s=sim.get("fall_time_s"),
+                           max_trunk_pitch_rad=sim.get("max_trunk_pitch_rad"),
+                           trigger_time_s=pl.get("trigger_time_s"),
+                           contact_right_s=contact.get("right"),
+                           contact_left_s=contact.get("left"))
+        except subprocess.TimeoutExpired:
+            out["error"] = f"wb-sim did not finish within {task['timeout_s']} s"
+        except (OSError, ValueError) as e:
+            out["error"] = f"{type(e).__name__}: {e}"
+    out["wall_time_s"] = round(time.monotonic() - t0, 3)
+    return out
+
+
+def _task_function():
+    # By reference to the importable module (also when run as __main__), so that pool and
+    # Dask workers import it instead of unpickling a __main__ function.
+    return importlib.import_module("tools.trial.sweep").run_trial
+
+
+# ---------------------------------------------------------------------------- executors
+
+class Progress:
+    def __init__(self, total: int, quiet: bool, desc: str):
+        self.n, self.total, self.quiet, self.bar = 0, total, quiet, None
+        if quiet:
+            return
+        try:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, desc=desc, unit="trial", file=sys.stderr,
+                            dynamic_ncols=True)
+        except ImportError:
+            self.desc = desc
+
+    def update(self, failed: int) -> None:
+        self.n += 1
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.set_postfix(failed=failed, refresh=False)
+            self.bar.update(1)
+        else:
+            print(f"\r{self.desc}: {self.n}/{self.total} trials, {failed} failed",
+                  end="" if self.n < self.total else "\n", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+class LocalPool:
+    def __init__(self, jobs: int):
+        from concurrent.futures import ProcessPoolExecutor
+        self.ex = ProcessPoolExecutor(max_workers=jobs)
+        self.where = f"local process pool, {jobs} workers"
+
+    def run(self, tasks, on_result):
+        from concurrent.futures import as_completed
+        fn = _task_function()
+        futs = {self.ex.submit(fn, t): t for t in tasks}
+        for f in as_completed(futs):
+            on_result(_result_of(f, futs[f]))
+
+    def close(self, cancel: bool = False):
+        self.ex.shutdown(wait=not cancel, cancel_futures=cancel)
+
+
+class DaskPool:
+    def __init__(self, address: str, jobs: int):
+        import logging
+
+        from distributed import Client, LocalCluster
+        self.cluster = None
+        if address == "local":
+            self.cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.where = f"Dask LocalCluster, {jobs} workers"
+        else:
+            self.client = Client(address)
+            n = len(self.client.scheduler_info().get("workers", {}))
+            self.where = f"Dask cluster {address}, {n} workers"
+
+    def run(self, tasks, on_result):
+        from distributed import as_completed
+        fn = _task_function()
+        futs = self.client.map(fn, tasks, pure=False)
+        index = {f.key: t for f, t in zip(futs, tasks)}
+        for f in as_completed(futs):
+            on_result(_result_of(f, index[f.key]))
+
+    def close(self, cancel: bool = False):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def _result_of(fut, task) -> dict:
+    """A future's result; a worker-side exception becomes a failed trial, not a lost one."""
+    try:
+        return fut.result()
+    except Exception as e:  # noqa: BLE001 (a crashed worker, a lost Dask task)
+        r = {k: task[k] for k in ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms",
+                                  "strategy")}
+        r.update(fell=None, error=f"task failed: {type(e).__name__}: {e}", wall_time_s=None)
+        return r
+
+
+# ---------------------------------------------------------------------------- results
+
+def survived(r: dict) -> bool:
+    return r.get("error") is None and r.get("fell") is False
+
+
+def summarize(results: list[dict], walls) -> dict:
+    """Per L and strategy: the largest survived impulse (every J' <= J survived), the plain
+    maximum survived, counts; and the ratio arms / control of the largest survived."""
+    per_wall = {}
+    for L in walls:
+        entry = {"wall_m": L}
+        for _, strat in STRATEGIES:
+            rs = sorted((r for r in results if r["wall_m"] == L and r["strategy"] == strat),
+                        key=lambda r: r["impulse_Ns"])
+            largest = None
+            for r in rs:
+                if not survived(r):
+                    break
+                largest = r["impulse_Ns"]
+            ok = [r["impulse_Ns"] for r in rs if survived(r)]
+            entry[strat] = {
+                "largest_survived_Ns": largest,
+                "max_survived_Ns": max(ok) if ok else None,
+                "first_fell_Ns": next((r["impulse_Ns"] for r in rs if not survived(r)), None),
+                "survived": len(ok), "trials": len(rs),
+                "failed": sum(1 for r in rs if r.get("error") is not None),
+            }
+            if rs:
+                entry["x_star_m"] = rs[0]["x_star_m"]
+        a = entry["arms"]["largest_survived_Ns"]
+        c = entry["stabilizer_only"]["largest_survived_Ns"]
+        entry["ratio"] = (a / c) if (a is not None and c) else None
+        entry["goal_ratio_2_met"] = entry["ratio"] is not None and entry["ratio"] >= 2.0
+        per_wall[f"{L:g}"] = entry
+    return per_wall
+
+
+def result_line(e: dict) -> str:
+    a, c = e["arms"], e["stabilizer_only"]
+
+    def fmt(v):
+        return "none" if v is None else f"{v:g} N s"
+    ratio = "n/a" if e["ratio"] is None else f"{e['ratio']:.2f}"
+    return (f"L = {e['wall_m']:g} m (x* = {e.get('x_star_m', float('nan')):g} m): largest "
+            f"survived impulse arms {fmt(a['largest_survived_Ns'])} (max "
+            f"{fmt(a['max_survived_Ns'])}), stabilizer only {fmt(c['largest_survived_Ns'])} "
+            f"(max {fmt(c['max_survived_Ns'])}); ratio {ratio}"
+            + (f"; {a['failed'] + c['failed']} trials FAILED" if a["failed"] + c["failed"]
+               else ""))
+
+
+def write_csv(path: Path, results: list[dict]) -> None:
+    rows = sorted(results, key=lambda r: (r["wall_m"], r["impulse_Ns"], not r["arms"]))
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r.get(k) is None else
+                            int(r[k]) if isinstance(r.get(k), bool) else r[k])
+                        for k in CSV_FIELDS})
+
+
+def read_csv(path: Path) -> list[dict]:
+    """sweep.csv back as dicts (numbers as floats, arms/fell as bools, '' as None)."""
+    out = []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            r = {}
+            for k, v in row.items():
+                if v == "":
+                    r[k] = None
+                elif k in ("arms", "fell"):
+                    r[k] = v == "1"
+                elif k in ("fall_reason", "error"):
+                    r[k] = v
+                else:
+                    r[k] = float(v)
+            out.append(r)
+    return out
+
+
+def plot(path: Path, results: list[dict], per_wall: dict, push_s: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    walls = list(per_wall.values())
+    fig, axes = plt.subplots(len(walls), 1, figsize=(8, 2.6 * len(walls) + 0.6), squeeze=False,
+                             sharex=True)
+    style = {"arms": dict(color="tab:blue", marker="o", ls="-"),
+             "stabilizer_only": dict(color="tab:red", marker="s", ls="--", ms=5)}
+    for ax, e in zip(axes[:, 0], walls):
+        for _, strat in STRATEGIES:
+            rs = sorted((r for r in results if r["wall_m"] == e["wall_m"] and
+                         r["strategy"] == strat), key=lambda r: r["impulse_Ns"])
+            ok = [r for r in rs if r.get("error") is None]
+            dy = 0.02 if strat == "arms" else -0.02  # both lines stay visible where equal
+            ax.plot([r["impulse_Ns"] for r in ok], [(1 if survived(r) else 0) + dy for r in ok],
+                    label=LABELS[strat], **style[strat])
+            bad = [r for r in rs if r.get("error") is not None]
+            if bad:
+                ax.plot([r["impulse_Ns"] for r in bad], [0.5] * len(bad), "kx", ms=8,
+                        label=f"{LABELS[strat]}: trial failed")
+            j = e[strat]["largest_survived_Ns"]
+            if j is not None:
+                ax.axvline(j, color=style[strat]["color"], ls=":", lw=1.5)
+                ax.annotate(f"{j:g} N s", (j, 0.5 if strat == "arms" else 0.25),
+                            xytext=(4, 0), textcoords="offset points",
+                            color=style[strat]["color"], fontsize=9)
+        ratio = "" if e["ratio"] is None else f", ratio {e['ratio']:.2f}"
+        ax.set_title(f"L = {e['wall_m']:g} m, x* = {e.get('x_star_m', float('nan')):g} m"
+                     f"{ratio}", fontsize=10)
+        ax.set_yticks([0, 1], ["fell", "survived"])
+        ax.set_ylim(-0.15, 1.15)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="center right", fontsize=8)
+    axes[-1, 0].set_xlabel(f"push impulse J [N s] (both shoulders, {push_s:g} s, "
+                           f"force J / {push_s:g} s)")
+    fig.suptitle("Push survival: arms on the wall vs stabilizer only "
+                 "(dotted: largest survived impulse;\nlines offset by +-0.02 for visibility)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def refine_tasks(results, tasks, step, make_task) -> list[dict]:
+    """The impulses at `step` strictly between each strategy's largest survived impulse and
+    the next grid impulse (where survival changes), for both strategies (the comparison stays
+    on one grid)."""
+    done = {(t["wall_m"], t["impulse_Ns"]) for t in tasks}
+    extra = set()
+    walls = sorted({t["wall_m"] for t in tasks})
+    for L, e in summarize(results, walls).items():
+        for _, strat in STRATEGIES:
+            lo, hi = e[strat]["largest_survived_Ns"], e[strat]["first_fell_Ns"]
+            if hi is None:
+                continue
+            lo = 0.0 if lo is None else lo
+            n = math.floor((hi - lo) / step - 1e-9)
+            for i in range(1, n + 1):
+                J = round(lo + i * step, 9)
+                if lo < J < hi and (e["wall_m"], J) not in done:
+                    extra.add((e["wall_m"], J))
+    return [t for (L, J) in sorted(extra) for t in make_task(L, J)]
+
+
+# ---------------------------------------------------------------------------- main
+
+def main(argv: list[str] | None = None) -> int:
+    doc = __doc__.split("\n\n")
+    ap = argparse.ArgumentParser(prog="python -m tools.trial.sweep", description=doc[0],
+                                 epilog="\n\n".join(doc[2:]),
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--base", default=str(DEFAULT_BASE), metavar="CONFIG",
+                    help="base scenario (default tools/scenarios/paper.toml); its pushes are "
+                         "replaced by the sweep's one push")
+    ap.add_argument("--impulses", default="4:40:2", metavar="GRID",
+                    help="push impulses in N s: values and START:STOP:STEP ranges, "
+                         "comma-separated (default 4:40:2)")
+    ap.add_argument("--push-duration", type=float, default=0.2, metavar="S",
+                    help="push duration in s (default 0.2); force = J / duration")
+    ap.add_argument("--walls", default="0.3", metavar="L[,L...]",
+                    help="wall distances in m (default 0.3); x* follows: the base's L - x* "
+                         "(0.01 m in paper.toml) is kept")
+    ap.add_argument("--duration", type=float, default=3.0, metavar="S",
+                    help="simulated seconds per trial (default 3; a fallen trial ends "
+                         "trial.stop_after_fall_s after the fall)")
+    ap.add_argument("--refine", type=float, default=None, metavar="STEP",
+                    help="second pass at STEP N s where survival changes (default: none)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+                    help="parallel trials: pool processes or LocalCluster workers "
+                         "(default: the number of CPUs)")
+    ap.add_argument("--cluster", metavar="ADDRESS",
+                    help="run on a Dask distributed cluster (scheduler address, e.g. "
+                         "tcp://host:8786; 'local': a LocalCluster in-process). Dask only, "
+                         "no Ray")
+    ap.add_argument("--out", metavar="DIR", help="output folder (default "
+                    "sweeps/<base name>-<date>-<time>)")
+    ap.add_argument("--force", action="store_true", help="overwrite the results in --out")
+    ap.add_argument("--timeout", type=float, default=600.0, metavar="S",
+                    help="wall seconds one trial may take (default 600)")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar or messages "
+                    "(the result lines are still printed)")
+    args = ap.parse_args(argv)
+
+    def say(msg: str) -> None:
+        if not args.quiet:
+            print(f"sweep: {msg}", file=sys.stderr, flush=True)
+
+    def usage(msg: str) -> int:
+        print(f"sweep: {msg}", file=sys.stderr)
+        return 2
+
+    # ---- everything checked before anything runs
+    try:
+        impulses = parse_grid(args.impulses)
+        walls = parse_walls(args.walls)
+        if not (math.isfinite(args.push_duration) and args.push_duration > 0):
+            raise UsageError(f"--push-duration: {args.push_duration} must be positive")
+        if not (math.isfinite(args.duration) and args.duration > PUSH_START_S):
+            raise UsageError(f"--duration: {args.duration} s must be after the push start "
+                             f"({PUSH_START_S} s)")
+        if args.refine is not None and not (math.isfinite(args.refine) and args.refine > 0):
+            raise UsageError(f"--refine: {args.refine} must be positive")
+        if args.jobs < 1:
+            raise UsageError(f"--jobs: {args.jobs} must be at least 1")
+        if args.timeout <= 0:
+            raise UsageError(f"--timeout: {args.timeout} must be positive")
+        try:
+            base_path = Path(args.base)
+            base_cfg = trial_config.load(base_path)
+            base_raw = tomllib.loads(base_path.read_text())
+        except trial_config.ConfigError as e:
+            raise UsageError(f"--base: {e}") from None
+        tasks = plan(base_raw, base_cfg, walls, impulses, args.push_duration, args.duration)
+    except UsageError as e:
+        return usage(str(e))
+
+    if args.cluster is not None:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            return usage("--cluster: Dask distributed is not installed (pip install -r "
+                         "tools/requirements.txt)")
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = Path(args.out) if args.out else ROOT / "sweeps" / f"{base_path.stem}-{stamp}"
+    existing = [n for n in RESULT_FILES if (out / n).exists()]
+    if existing and not args.force:
+        return usage(f"--out: {out} already holds results ({', '.join(existing)}): choose "
+                     "another --out or pass --force to overwrite them")
+    if out.exists() and not out.is_dir():
+        return usage(f"--out: {out} is not a folder")
+    b = runner.bin_dir()
+    if not (b / "wb-sim").exists():
+        print(f"sweep: {b / 'wb-sim'} is missing: build first (make) or set WB_BIN",
+              file=sys.stderr)
+        return 1
+    out.mkdir(parents=True, exist_ok=True)
+
+    def finish(t: dict) -> dict:
+        t = dict(t)
+        t["bin"], t["timeout_s"] = str(b), args.timeout
+        return t
+
+    tasks = [finish(t) for t in tasks]
+    offset = base_cfg["wall"]["distance_m"] - base_cfg["trigger"]["x_star_m"]
+    say(f"base {base_path}: its pushes replaced by one push on both shoulders at "
+        f"{PUSH_START_S} s for {args.push_duration:g} s (force J / {args.push_duration:g} s)")
+    say("x* follows the wall: L - x* = %.3g m as in the base (theta_th = %.3f rad): %s" % (
+        offset, math.atan(offset / base_cfg["trigger"]["com_height_m"]),
+        ", ".join(f"L = {L:g} m -> x* = {L - offset:.3g} m" for L in walls)))
+
+    t0 = time.monotonic()
+    results: list[dict] = []
+    failed = [0]
+    rc = 0
+    pool = None
+    try:
+        pool = DaskPool(args.cluster, args.jobs) if args.cluster else LocalPool(args.jobs)
+        say(f"{len(tasks)} trials ({len(walls)} wall(s) x {len(impulses)} impulses x 2 "
+            f"strategies) on the {pool.where}, binaries {b}")
+
+        def run_phase(ts, desc):
+            prog = Progress(len(ts), args.quiet, desc)
+
+            def on_result(r):
+                results.append(r)
+                if r.get("error") is not None:
+                    failed[0] += 1
+                    say(f"trial L = {r['wall_m']:g} J = {r['impulse_Ns']:g} {r['strategy']} "
+                        f"FAILED: {r['error']}")
+                prog.update(failed[0])
+            try:
+                pool.run(ts, on_result)
+            finally:
+                prog.close()
+
+        run_phase(tasks, "sweep")
+        if args.refine is not None:
+            extra = refine_tasks(results, tasks, args.refine, lambda L, J: [
+                finish(t) for t in plan(base_raw, base_cfg, [L], [J], args.push_duration,
+                                        args.duration)])
+            if extra:
+                say(f"refining at {args.refine:g} N s where survival changes: "
+                    f"{len(extra)} more trials")
+                run_phase(extra, "refine")
+                tasks += extra
+    except KeyboardInterrupt:
+        print("sweep: interrupted; writing the trials that finished", file=sys.stderr)
+        rc = 130
+    finally:
+        if pool is not None:
+            pool.close(cancel=rc == 130)
+    wall_s = time.monotonic() - t0
+
+    per_wall = summarize(results, walls)
+    write_csv(out / "sweep.csv", results)
+    summary = {
+        "base": str(base_path), "impulses_Ns": sorted({t["impulse_Ns"] for t in tasks}),
+        "push": {"start_s": PUSH_START_S, "duration_s": args.push_duration,
+                 "point": "both_shoulders", "direction": [1.0, 0.0, 0.0]},
+        "duration_s": args.duration,
+        "x_star_rule": f"x* = L - {offset:.6g} m (L - x* of the base scenario)",
+        "executor": pool.where if pool is not None else None,
+        "bin": str(b), "trials": len(results), "failed_trials": failed[0],
+        "wall_time_s": round(wall_s, 2), "interrupted": rc == 130,
+        "largest_survived_definition": "the largest J such that every J' <= J of the grid "
+                                       "survived (did not fall, ran without error)",
+        "walls": per_wall,
+    }
+    (out / "sweep.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if results:
+        plot(out / "survival.png", results, per_wall, args.push_duration)
+    for e in per_wall.values():
+        print(result_line(e))
+    say(f"{len(results)} trials in {wall_s:.1f} s wall, {failed[0]} failed -> {out}")
+    if rc:
+        return rc
+    if failed[0]:
+        print(f"sweep: {failed[0]} trial(s) FAILED (their errors are in sweep.csv)",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
