@@ -14,6 +14,7 @@
 #include <wallbrace/planner_status_t.hpp>
 #include <wallbrace/robot_state_t.hpp>
 
+#include "wb/trial/cli.hpp"
 #include "wb/trial/planner_node.hpp"
 #include "wb/trial/summary.hpp"
 
@@ -22,6 +23,14 @@ extern "C" {
 }
 
 namespace {
+
+constexpr const char* kProg = "wb-planner";
+
+[[noreturn]] void bad_usage(const std::string& msg) { wb::trial::usage_error(kProg, msg); }
+
+double number(const std::string& opt, const std::string& s) {
+    return wb::trial::parse_number(kProg, opt, s);
+}
 
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -45,19 +54,6 @@ void usage(std::FILE* f) {
                  wb::trial::planner_options_help());
 }
 
-[[noreturn]] void bad_usage(const std::string& msg) {
-    std::fprintf(stderr, "wb-planner: %s (see --help)\n", msg.c_str());
-    std::exit(2);
-}
-
-double number(const std::string& opt, const std::string& s) {
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-        bad_usage(opt + ": '" + s + "' is not a number");
-    return v;
-}
-
 struct Handler {
     wb::trial::PlannerNode* node;
     bool started = false, ended = false;
@@ -79,10 +75,7 @@ int main(int argc, char** argv) {
     wb::trial::PlannerNodeConfig cfg;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) bad_usage(a + " needs a value");
-            return argv[++i];
-        };
+        auto val = [&]() { return wb::trial::option_value(kProg, argc, argv, &i); };
         try {
             if (a == "--help" || a == "-h") {
                 usage(stdout);
@@ -144,10 +137,7 @@ int main(int argc, char** argv) {
             }
         }
         if (!summary_path.empty()) {
-            std::FILE* f = std::fopen(summary_path.c_str(), "w");
-            if (!f) throw std::runtime_error("cannot write " + summary_path);
-            std::fprintf(f, "%s\n", wb::trial::planner_summary_json(node).c_str());
-            std::fclose(f);
+            wb::trial::write_text_file(summary_path, wb::trial::planner_summary_json(node));
         }
         for (const std::string& e : node.record().master_events)
             std::fprintf(stderr, "wb-planner: master: %s\n", e.c_str());

@@ -20,6 +20,7 @@
 #include "wb/sim/simulator.hpp"
 #include "wb/sim/state_publisher.hpp"
 #include "wb/trial/lockstep.hpp"
+#include "wb/trial/cli.hpp"
 #include "wb/trial/planner_node.hpp"
 #include "wb/trial/summary.hpp"
 
@@ -28,6 +29,14 @@ extern "C" {
 }
 
 namespace {
+
+constexpr const char* kProg = "wb-sim";
+
+[[noreturn]] void bad_usage(const std::string& msg) { wb::trial::usage_error(kProg, msg); }
+
+double number(const std::string& opt, const std::string& s) {
+    return wb::trial::parse_number(kProg, opt, s);
+}
 
 void usage(std::FILE* f) {
     std::fprintf(
@@ -74,19 +83,6 @@ void usage(std::FILE* f) {
         "Prints one JSON line (sim seconds per wall second, fall, board states).\n"
         "Exit status: 0 done, 1 run error (a silent board or planner is named), 2 usage.\n",
         wb::trial::planner_options_help());
-}
-
-[[noreturn]] void bad_usage(const std::string& msg) {
-    std::fprintf(stderr, "wb-sim: %s (see --help)\n", msg.c_str());
-    std::exit(2);
-}
-
-double number(const std::string& opt, const std::string& s) {
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-        bad_usage(opt + ": '" + s + "' is not a number");
-    return v;
 }
 
 wb::sim::PushConfig parse_push(const std::string& text) {
@@ -195,10 +191,7 @@ int main(int argc, char** argv) {
     wb::sim::ScenarioConfig cfg;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) bad_usage(a + " needs a value");
-            return argv[++i];
-        };
+        auto val = [&]() { return wb::trial::option_value(kProg, argc, argv, &i); };
         try {
             if (a == "--help" || a == "-h") {
                 usage(stdout);
@@ -394,14 +387,14 @@ int main(int argc, char** argv) {
         const double wall_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (!summary_path.empty()) {
-            std::FILE* f = std::fopen(summary_path.c_str(), "w");
-            if (!f) throw std::runtime_error("cannot write " + summary_path);
-            std::fprintf(f, "{\"sim\": %s, \"planner\": %s, \"transport\": \"%s\", "
-                            "\"realtime_factor\": %.4f, \"error\": %s}\n",
-                         wb::trial::sim_summary_json(record, sim.fall()).c_str(),
-                         node ? wb::trial::planner_summary_json(*node).c_str() : "null",
-                         transport.c_str(), sim.time() / wall_s, rc ? "true" : "false");
-            std::fclose(f);
+            char tail[160];
+            std::snprintf(tail, sizeof tail,
+                          ", \"transport\": \"%s\", \"realtime_factor\": %.4f, \"error\": %s}",
+                          transport.c_str(), sim.time() / wall_s, rc ? "true" : "false");
+            wb::trial::write_text_file(
+                summary_path, "{\"sim\": " + wb::trial::sim_summary_json(record, sim.fall()) +
+                                  ", \"planner\": " +
+                                  (node ? wb::trial::planner_summary_json(*node) : "null") + tail);
         }
         if (!quiet) {
             const wb::sim::FallStatus& f = sim.fall();
