@@ -84,6 +84,23 @@ def make_summary(cfg: dict, transport: str, parts: dict, out: Path) -> dict:
     return s
 
 
+def run_section(s: dict) -> str:
+    """The report's part that the log does not hold: how the trial ran (from summary.json)."""
+    lines = ["", "## Run (summary.json)", "", "| item | value |", "|---|---|",
+             f"| scenario | {s.get('scenario')} |", f"| transport | {s.get('transport')} |"]
+    if s.get("error"):
+        lines.append(f"| error | {s['error'].splitlines()[0]} |")
+    b = s.get("bus_load")
+    if b:
+        lines.append(f"| robot-bus load | {100 * b['load']:.1f} % of {b['bitrate'] // 1000} kbit/s "
+                     f"({b['frames']} frames; {b['source']}) |")
+    if s.get("realtime_factor"):
+        lines.append(f"| simulated seconds per wall second | {s['realtime_factor']:.3f} |")
+    for e in s.get("master_events") or []:
+        lines.append(f"| CAN master event | {e} |")
+    return "\n".join(lines) + "\n"
+
+
 def prepare_folder(out: Path, force: bool) -> None:
     if out.exists() and any(out.iterdir()):
         if not force:
@@ -208,6 +225,9 @@ def main(argv: list[str] | None = None) -> int:
             ok = analyze.main([str(out)] + a) == 0
         if not ok:
             say("analysis failed (see above); summary.json is written")
+        elif (out / "report.md").exists():
+            with open(out / "report.md", "a") as f:
+                f.write(run_section(summary))
     if rc == 0:
         outcome = "FELL (" + str(summary["fall_reason"]) + ")" if summary["fell"] else "did not fall"
         say(f"done: {outcome}; trigger {summary['trigger_time_s']} s, contact "

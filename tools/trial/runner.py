@@ -42,9 +42,24 @@ def bin_dir() -> Path:
     return Path(os.environ.get("WB_BIN", ROOT / "build" / "host" / "bin"))
 
 
+RECV_BUF_WANTED = 16 << 20  # [bytes] a few seconds of a trial's LCM traffic (~1.2 MB per s)
+
+
+def recv_buf_size() -> int:
+    """The UDP receive buffer the trial's LCM sockets ask for: the kernel caps SO_RCVBUF at
+    net.core.rmem_max, so ask for no more than that. lcm-logger cannot slow the simulation down
+    (a lockstep run publishes as fast as it computes), so its buffer is what absorbs the moments
+    it is descheduled on a loaded machine; the analysis reports any gap that still happens."""
+    try:
+        rmem_max = int(Path("/proc/sys/net/core/rmem_max").read_text())
+    except (OSError, ValueError):
+        return 1 << 20
+    return max(1 << 16, min(RECV_BUF_WANTED, rmem_max))
+
+
 def lcm_url(port: int) -> str:
     # ttl=0: never leaves the machine; a port per trial keeps concurrent trials apart.
-    return f"udpm://239.255.76.67:{port}?ttl=0"
+    return f"udpm://239.255.76.67:{port}?ttl=0&recv_buf_size={recv_buf_size()}"
 
 
 def free_port() -> int:
@@ -184,6 +199,10 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
     starts with NAME, S wall seconds after wb-sim started. `stopped`, when given, receives
     (name, exit description) of every component once all are stopped."""
     progress = progress or (lambda m: None)
+    if recv_buf_size() < 2 << 20:
+        progress(f"warning: net.core.rmem_max allows only {recv_buf_size() >> 10} KiB of LCM "
+                 "receive buffer: lcm-logger may drop messages on a loaded machine (raise it: "
+                 "sysctl -w net.core.rmem_max=16777216)")
     kill_name, kill_after = None, 0.0
     if inject_kill:
         kill_name, _, t = inject_kill.rpartition("@")
@@ -210,7 +229,8 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         _wait_for(lambda: (out / LOG_NAME).exists() or not logger.alive(), 10,
                   "lcm-logger did not open its log within 10 s")
         sup.check_alive()
-        sim = ["--lcm-url", url, "--config-text", str(config_text), "--summary", str(sim_summary)]
+        sim = ["--lcm-url", url, "--config-text", str(config_text), "--summary", str(sim_summary),
+               "--max-speed", repr(cfg["sim"]["max_speed"])]
         sim += sim_args(cfg)
         if transport == "inproc":
             sim += ["--transport", "inproc", "--planner", "internal"] + planner_args(cfg)

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <wallbrace/planner_event_t.hpp>
 #include <wallbrace/planner_status_t.hpp>
 #include <wallbrace/robot_state_t.hpp>
@@ -58,6 +59,9 @@ void usage(std::FILE* f) {
         "  --seed N              (default 1)\n"
         "  --state-rate HZ       WB_STATE rate, also the planner's cycle (default 500)\n"
         "  --stop-after-fall S   end the run S sim seconds after the fall criterion latched\n"
+        "  --max-speed X         at most X simulated seconds per wall second (default 0: as fast\n"
+        "                        as it computes); results do not depend on it, but a logger\n"
+        "                        that cannot keep up drops messages\n"
         "                        (default: run the whole duration)\n"
         "  --config-text FILE    the expanded trial config, published on WB_CONFIG\n"
         "transport:\n"
@@ -182,7 +186,7 @@ std::string slurp(const std::string& path) {
 
 int main(int argc, char** argv) {
     double duration = 5, push_force = 0, push_start = 1, push_duration = 0.2;
-    double stop_after_fall = -1, planner_timeout = 10;
+    double stop_after_fall = -1, planner_timeout = 10, max_speed = 0;
     std::string transport = "inproc", bus_if = "vcan0", plant_if = "vcan1", lcm_url, traj;
     std::string planner_mode = "none", summary_path, config_text_path;
     bool quiet = false;
@@ -221,6 +225,9 @@ int main(int argc, char** argv) {
                 cfg.publish_rate = number(a, val());
             } else if (a == "--stop-after-fall") {
                 stop_after_fall = number(a, val());
+            } else if (a == "--max-speed") {
+                max_speed = number(a, val());
+                if (max_speed < 0) bad_usage("--max-speed must be >= 0");
             } else if (a == "--config-text") {
                 config_text_path = val();
             } else if (a == "--transport") {
@@ -373,6 +380,11 @@ int main(int argc, char** argv) {
                 }
                 if (f.fallen && stop_after_fall >= 0 && sim.time() >= f.time + stop_after_fall - 1e-9)
                     break;
+                if (max_speed > 0 && sim.steps() % 10 == 0) {
+                    // Pacing only: sleeping never changes what the loop computes.
+                    const auto due = t0 + std::chrono::duration<double>(sim.time() / max_speed);
+                    if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);
+                }
                 if (!quiet && sim.time() + 1e-9 >= next_progress) {
                     std::fprintf(stderr, "wb-sim: t = %.1f / %.1f s\n", sim.time(), duration);
                     next_progress += 1.0;
