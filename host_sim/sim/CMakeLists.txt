@@ -1,7 +1,7 @@
 # ODE simulation of COMAN (host_sim/sim/README.md):
 #   wb_sim      the library: URDF model, ODE bodies/joints/contacts, SEA emulation, stabilizer,
 #               pushes, fall criterion, LCM state publisher
-#   sim-bench   sim seconds per wall second of a 5 s push trial, JSON
+#   sim-bench   sim seconds per wall second of a 5 s push trial, default vs old setting, JSON
 # Tests (ctest, tests/sim): sim_model, sim_freefall, sim_sea, sim_stand, sim_push, sim_solver,
 # sim_lcm.
 find_package(PkgConfig REQUIRED)

@@ -1,6 +1,7 @@
 // test_sim_solver.cpp - the default configuration (rigid held joints, dWorldStep) against the
 // reference (all 23 joints live, dWorldStep) on the standing and push scenarios of sim_stand /
-// sim_push, arms held by the PD stand-in; and the QuickStep option's determinism. Each run is sampled
+// sim_push, arms held by the PD stand-in; lazy drive bounds against eager ones; and the
+// QuickStep option's determinism. Each run is sampled
 // every 10 ms; the test states and checks the worst difference of each quantity. Foot forces are
 // compared as 0.1 s means in the standing phases (before the push, and the last 0.5 s): the heel
 // strike of the rebound (a 0.66 kN spike of a few ms at 0.85 s) makes sample-wise peaks
@@ -26,17 +27,25 @@ struct Sample {
 struct Run {
     std::vector<Sample> s;
     FallStatus fall;
+    uint64_t bound_redos = 0;
 };
 
 ScenarioConfig reference() {
     ScenarioConfig c;
     c.solver.stepper = Stepper::Dantzig;
     c.solver.rigid_joints.clear();
+    c.solver.lazy_drive_bounds = false;  // the plain LCP, every bound in it
+    return c;
+}
+
+ScenarioConfig eager_bounds() {
+    ScenarioConfig c;
+    c.solver.lazy_drive_bounds = false;
     return c;
 }
 
 Run run(ScenarioConfig c, double push_n, double seconds,
-        PushPoint point = PushPoint::BothShoulders) {
+        PushPoint point = PushPoint::BothShoulders, bool through_fall = false) {
     if (push_n > 0) {
         PushConfig p;
         p.start = 0.5;
@@ -51,7 +60,7 @@ Run run(ScenarioConfig c, double push_n, double seconds,
     for (int k = 0; k < kNumNodes; ++k)
         while (sim.joint_names()[nj[k]] != node_joint_name(k + 1)) ++nj[k];
     Run r;
-    while (sim.time() < seconds - 1e-9 && !sim.fall().fallen) {
+    while (sim.time() < seconds - 1e-9 && (through_fall || !sim.fall().fallen)) {
         arms.step(sim);
         sim.step();
         if (sim.steps() % 10) continue;
@@ -67,6 +76,7 @@ Run run(ScenarioConfig c, double push_n, double seconds,
         r.s.push_back(m);
     }
     r.fall = sim.fall();
+    r.bound_redos = sim.bound_redos();
     return r;
 }
 
@@ -153,6 +163,58 @@ void strong_push_same_outcome() {
     CHECK_NEAR(fast.fall.time, ref.fall.time, 0.002);
 }
 
+// Lazy drive bounds (the default: each step first without the leg/waist drives' 50 Nm bounds,
+// again with them only if a drive ended beyond its bound) against the same model with the
+// bounds in every step. The pushes of 40 N never reach a bound (no step redone): the same LCP
+// solution, measured < 3e-15 rad / m (allowed 1e-9). The 150 N push up to the fall: the same
+// (measured < 1e-15), the same fall at the same step. Past the fall the trunk slides on the
+// wall with its friction on the pyramid's edge, where ODE's Dantzig result depends on the
+// pivot order of the bounded rows (its friction bound follows the normal force as pivoted), so
+// leaving the drive bounds out of the first solve changes it by round-off-seeded amounts, and
+// a drive (WaistLat) reaches its bound: 8 steps redone, the two runs within 4e-5 rad of
+// pelvis pitch, 1.2e-4 rad of trunk pitch, 2.3e-5 m of CoM over 1.25 s (allowed 1e-3).
+void lazy_bounds_match_eager() {
+    for (PushPoint point : {PushPoint::BothShoulders, PushPoint::RightShoulder}) {
+        const Run eager = run(eager_bounds(), 40, 2.0, point);
+        const Run lazy = run(ScenarioConfig{}, 40, 2.0, point);
+        CHECK(lazy.bound_redos == 0 && eager.bound_redos == 0);
+        const Diff d = compare(eager, lazy, to_string(point));
+        CHECK_LE(d.pitch, 1e-9);
+        CHECK_LE(d.trunk, 1e-9);
+        CHECK_LE(d.com_x, 1e-9);
+        CHECK_LE(d.com_z, 1e-9);
+        CHECK_LE(d.arm, 1e-9);
+        CHECK_LE(d.fz, 1e-6);
+    }
+    {
+        const Run eager = run(eager_bounds(), 150, 2.0);
+        const Run lazy = run(ScenarioConfig{}, 150, 2.0);
+        std::printf("  150 N: eager %s at %.3f s, lazy %s at %.3f s\n", eager.fall.reason.c_str(),
+                    eager.fall.time, lazy.fall.reason.c_str(), lazy.fall.time);
+        const Diff d = compare(eager, lazy, "150 N to the fall");
+        CHECK(lazy.fall.fallen && eager.fall.fallen);
+        CHECK(lazy.fall.reason == eager.fall.reason);
+        CHECK(lazy.fall.time == eager.fall.time);
+        CHECK_LE(d.pitch, 1e-9);
+        CHECK_LE(d.trunk, 1e-9);
+        CHECK_LE(d.com_x, 1e-9);
+        CHECK_LE(d.com_z, 1e-9);
+        CHECK_LE(d.arm, 1e-9);
+    }
+    // On past the fall (the trunk on the wall, 1.25 s in all), where a bound binds.
+    const Run eager = run(eager_bounds(), 150, 1.25, PushPoint::BothShoulders, true);
+    const Run lazy = run(ScenarioConfig{}, 150, 1.25, PushPoint::BothShoulders, true);
+    std::printf("  150 N past the fall: %llu steps redone with the bounds\n",
+                static_cast<unsigned long long>(lazy.bound_redos));
+    const Diff d = compare(eager, lazy, "150 N past the fall");
+    CHECK(lazy.bound_redos > 0);
+    CHECK_LE(d.pitch, 1e-3);
+    CHECK_LE(d.trunk, 1e-3);
+    CHECK_LE(d.com_x, 1e-3);
+    CHECK_LE(d.com_z, 1e-3);
+    CHECK_LE(d.arm, 1e-3);
+}
+
 // The QuickStep option: two runs in one process are identical (its random row order is seeded
 // per step from the config seed, not left to whatever ran before), and a run with another
 // Simulator stepped in between changes nothing.
@@ -192,6 +254,7 @@ int main() {
     RUN(push_trajectory_matches);
     RUN(one_shoulder_push_matches);
     RUN(strong_push_same_outcome);
+    RUN(lazy_bounds_match_eager);
     RUN(quickstep_deterministic);
     RUN(rigid_joint_validation);
     return check::summary("sim_solver");

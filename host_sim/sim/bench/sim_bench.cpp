@@ -1,62 +1,140 @@
 // sim_bench.cpp - simulated seconds per wall-clock second of a standing + push trial, no
-// boards (arm torques from the in-process PD stand-in), printed as one JSON object.
-//   sim-bench [seconds=5] [push_N=40] [stepper=dantzig|quick] [reduced|full] [iterations] [sor]
-// "full": every joint live (no rigid held joints), the 23-joint model; iterations: QuickStep
-// sweeps (default: the config's).
+// boards (arm torques from the in-process PD stand-in), printed as JSON.
+//   sim-bench [seconds=5] [push_N=40]
+//       the default configuration against the old one ("before": the same model and stepper
+//       with lazy_drive_bounds off), alternating, 5 rounds each in this one process: one JSON
+//       line per run, then a summary line with the best (fastest) of each and their ratio, and
+//       the medians (the machine is shared and noisy: other load only ever slows a run, so the
+//       best is the steadiest figure; only figures of one run compare).
+//   sim-bench seconds push_N stepper=dantzig|quick [reduced|full] [iterations] [sor] [lazy|eager]
+//       one run of the given configuration. "full": every joint live (no rigid held joints),
+//       the 23-joint model; iterations, sor: QuickStep's; lazy|eager: lazy_drive_bounds.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <string>
+#include <vector>
 
 #include "wb/sim/pd_standin.hpp"
 #include "wb/sim/simulator.hpp"
 
+using namespace wb::sim;
+
+namespace {
+
+struct Result {
+    double wall = 0, cpu = 0, sim = 0, pelvis_pitch = 0;
+    uint64_t steps = 0, redos = 0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    bool fallen = false;
+};
+
+// CPU time too: on the shared machine wall time also counts other people's builds.
+double cpu_now() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+Result run(const ScenarioConfig& c) {
+    Simulator sim(c);
+    PdStandIn arms(c.sea, 20.0, 1.0, c.step);
+    const auto t1 = std::chrono::steady_clock::now();
+    const double c1 = cpu_now();
+    while (sim.time() < c.duration - 1e-9) {
+        arms.step(sim);
+        sim.step();
+    }
+    Result r;
+    r.cpu = cpu_now() - c1;
+    r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    r.sim = sim.time();
+    r.steps = sim.steps();
+    r.redos = sim.bound_redos();
+    const RobotTruth t = sim.truth();
+    r.pelvis_pitch = t.pelvis_pitch;
+    r.com = t.com;
+    r.fallen = t.fall.fallen;
+    return r;
+}
+
+void print(const char* name, const ScenarioConfig& c, const Result& r) {
+    std::printf("{\"config\": \"%s\", \"sim_seconds\": %.3f, \"wall_seconds\": %.4f, "
+                "\"realtime_factor\": %.3f, \"us_per_step\": %.1f, \"cpu_seconds\": %.4f, "
+                "\"realtime_factor_cpu\": %.3f, \"steps\": %llu, \"stepper\": \"%s\", "
+                "\"quick_iterations\": %d, \"rigid_joints\": %zu, \"lazy_drive_bounds\": %s, "
+                "\"bound_redos\": %llu, \"fallen\": %s, \"final_pelvis_pitch\": %.9f}\n",
+                name, r.sim, r.wall, r.sim / r.wall, 1e6 * r.wall / static_cast<double>(r.steps),
+                r.cpu, r.sim / r.cpu, static_cast<unsigned long long>(r.steps),
+                to_string(c.solver.stepper), c.solver.quick_iterations,
+                c.solver.rigid_joints.size(), c.solver.lazy_drive_bounds ? "true" : "false",
+                static_cast<unsigned long long>(r.redos), r.fallen ? "true" : "false",
+                r.pelvis_pitch);
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-    using namespace wb::sim;
-    const double seconds = argc > 1 ? std::atof(argv[1]) : 5.0;
     ScenarioConfig c;
-    c.duration = seconds;
+    c.duration = argc > 1 ? std::atof(argv[1]) : 5.0;
     PushConfig p;
     p.start = 1.0;
     p.duration = 0.2;
     p.magnitude = argc > 2 ? std::atof(argv[2]) : 40.0;
     c.pushes.push_back(p);
-    if (argc > 3)
-        c.solver.stepper = std::strcmp(argv[3], "quick") == 0 ? Stepper::Quick : Stepper::Dantzig;
-    if (argc > 4 && std::strcmp(argv[4], "full") == 0) c.solver.rigid_joints.clear();
-    if (argc > 5) c.solver.quick_iterations = std::atoi(argv[5]);
-    if (argc > 6) c.solver.quick_sor = std::atof(argv[6]);
 
-    const auto t0 = std::chrono::steady_clock::now();
-    Simulator sim(c);
-    PdStandIn arms(c.sea, 20.0, 1.0, c.step);
-    const auto t1 = std::chrono::steady_clock::now();
-    // CPU time too: on the shared machine wall time also counts other people's builds.
-    auto cpu = [] {
-        timespec ts;
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-    };
-    const double c1 = cpu();
-    while (sim.time() < seconds - 1e-9) {
-        arms.step(sim);
-        sim.step();
+    if (argc > 3) {  // one run of the configuration given
+        c.solver.stepper = std::strcmp(argv[3], "quick") == 0 ? Stepper::Quick : Stepper::Dantzig;
+        if (argc > 4 && std::strcmp(argv[4], "full") == 0) c.solver.rigid_joints.clear();
+        if (argc > 5) c.solver.quick_iterations = std::atoi(argv[5]);
+        if (argc > 6) c.solver.quick_sor = std::atof(argv[6]);
+        if (argc > 7)
+            c.solver.lazy_drive_bounds = std::strcmp(argv[7], "eager") != 0;
+        print("given", c, run(c));
+        return 0;
     }
-    const auto t2 = std::chrono::steady_clock::now();
-    const double cpu_s = cpu() - c1;
-    const double build = std::chrono::duration<double>(t1 - t0).count();
-    const double wall = std::chrono::duration<double>(t2 - t1).count();
-    const RobotTruth t = sim.truth();
-    std::printf("{\"sim_seconds\": %.3f, \"wall_seconds\": %.4f, \"realtime_factor\": %.3f, "
-                "\"us_per_step\": %.1f, \"cpu_seconds\": %.4f, \"realtime_factor_cpu\": %.3f, "
-                "\"steps\": %llu, \"build_seconds\": %.4f, "
-                "\"push_N\": %.1f, \"stepper\": \"%s\", \"quick_iterations\": %d, "
-                "\"rigid_joints\": %zu, \"fallen\": %s, \"final_pelvis_pitch\": %.5f}\n",
-                sim.time(), wall, sim.time() / wall, 1e6 * wall / static_cast<double>(sim.steps()), cpu_s,
-                sim.time() / cpu_s,
-                static_cast<unsigned long long>(sim.steps()), build, p.magnitude,
-                to_string(c.solver.stepper), c.solver.quick_iterations, c.solver.rigid_joints.size(),
-                t.fall.fallen ? "true" : "false", t.pelvis_pitch);
+
+    // The default against the old setting, interleaved so that both see the same load.
+    ScenarioConfig old = c;
+    old.solver.lazy_drive_bounds = false;
+    const int rounds = 5;
+    std::vector<double> wall_new, wall_old, cpu_new, cpu_old;
+    Result last_new, last_old;
+    for (int i = 0; i < rounds; ++i) {
+        last_old = run(old);
+        print("old", old, last_old);
+        last_new = run(c);
+        print("default", c, last_new);
+        wall_old.push_back(last_old.wall);
+        cpu_old.push_back(last_old.cpu);
+        wall_new.push_back(last_new.wall);
+        cpu_new.push_back(last_new.cpu);
+    }
+    const double s = last_new.sim;
+    auto best = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
+    const double rt_new = s / best(wall_new), rt_old = s / best(wall_old);
+    const double rtc_new = s / best(cpu_new), rtc_old = s / best(cpu_old);
+    const double rtm_new = s / median(wall_new), rtm_old = s / median(wall_old);
+    // Same physics: the two end states (same trial) side by side.
+    const double dpitch = std::fabs(last_new.pelvis_pitch - last_old.pelvis_pitch);
+    const double dcom = (last_new.com - last_old.com).norm();
+    std::printf("{\"summary\": \"sim seconds per wall second, best of %d\", \"trial_seconds\": "
+                "%.3f, \"push_N\": %.1f, \"default_realtime_factor\": %.3f, "
+                "\"old_realtime_factor\": %.3f, \"ratio\": %.3f, "
+                "\"default_realtime_factor_cpu\": %.3f, \"old_realtime_factor_cpu\": %.3f, "
+                "\"ratio_cpu\": %.3f, \"default_realtime_factor_median\": %.3f, "
+                "\"old_realtime_factor_median\": %.3f, \"ratio_median\": %.3f, "
+                "\"end_state_diff_pitch_rad\": %.3g, \"end_state_diff_com_m\": %.3g}\n",
+                rounds, s, p.magnitude, rt_new, rt_old, rt_new / rt_old, rtc_new, rtc_old,
+                rtc_new / rtc_old, rtm_new, rtm_old, rtm_new / rtm_old, dpitch, dcom);
     return 0;
 }

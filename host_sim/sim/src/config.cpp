@@ -74,7 +74,9 @@ std::string describe(const ScenarioConfig& c) {
       << "\nshoulder_yaw = " << num(p.shoulder_yaw) << "\nelbow = " << num(p.elbow) << "\n";
     const SolverConfig& q = c.solver;
     o << "[solver]\nstepper = \"" << to_string(q.stepper) << "\"\nquick_iterations = "
-      << q.quick_iterations << "\nquick_sor = " << num(q.quick_sor) << "\nrigid_joints = [";
+      << q.quick_iterations << "\nquick_sor = " << num(q.quick_sor)
+      << "\nlazy_drive_bounds = " << (q.lazy_drive_bounds ? "true" : "false")
+      << "\nrigid_joints = [";
     for (size_t i = 0; i < q.rigid_joints.size(); ++i)
         o << (i ? ", " : "") << "\"" << q.rigid_joints[i] << "\"";
     o << "]\n";

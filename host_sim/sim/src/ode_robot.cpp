@@ -177,6 +177,10 @@ void OdeRobot::set_drive(int j, double vel, double cfm, double fmax) {
     dJointSetAMotorParam(drives_[j], dParamFMax, fmax);
 }
 
+void OdeRobot::set_drive_bound(int j, double fmax) {
+    if (drives_[j]) dJointSetAMotorParam(drives_[j], dParamFMax, fmax);
+}
+
 void OdeRobot::release_drive(int j) {
     if (drives_[j]) dJointSetAMotorParam(drives_[j], dParamFMax, 0);
 }
@@ -186,6 +190,35 @@ double OdeRobot::drive_torque(int j) const {
     // t1 is the torque on body 1, the child: +axis is the URDF-positive joint torque.
     const dJointFeedback& f = drive_feedback_[j];
     return joint_axis(j).dot(Eigen::Vector3d(f.t1[0], f.t1[1], f.t1[2]));
+}
+
+void OdeRobot::save_state() {
+    saved_.resize(bodies_.size());
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+        BodyState& b = saved_[i];
+        dBodyID id = bodies_[i];
+        std::copy_n(dBodyGetPosition(id), 3, b.pos);
+        std::copy_n(dBodyGetQuaternion(id), 4, b.quat);
+        std::copy_n(dBodyGetLinearVel(id), 3, b.vel);
+        std::copy_n(dBodyGetAngularVel(id), 3, b.avel);
+        std::copy_n(dBodyGetForce(id), 3, b.force);
+        std::copy_n(dBodyGetTorque(id), 3, b.torque);
+    }
+}
+
+void OdeRobot::restore_state() {
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+        const BodyState& b = saved_[i];
+        dBodyID id = bodies_[i];
+        dBodySetPosition(id, b.pos[0], b.pos[1], b.pos[2]);
+        // ODE derives the rotation matrix from the unit quaternion after every step, as this
+        // call does (after renormalising it: a round-off change at most).
+        dBodySetQuaternion(id, b.quat);
+        dBodySetLinearVel(id, b.vel[0], b.vel[1], b.vel[2]);
+        dBodySetAngularVel(id, b.avel[0], b.avel[1], b.avel[2]);
+        dBodySetForce(id, b.force[0], b.force[1], b.force[2]);
+        dBodySetTorque(id, b.torque[0], b.torque[1], b.torque[2]);
+    }
 }
 
 void OdeRobot::block(int j) {

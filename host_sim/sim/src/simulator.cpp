@@ -93,6 +93,18 @@ struct Simulator::Impl {
     FallDetector fall;
     std::vector<PushEvent> events;
     uint64_t n = 0;
+    // Drives whose force bound is left off this step (SolverConfig::lazy_drive_bounds).
+    struct Bound {
+        int joint;
+        double fmax;
+    };
+    std::vector<Bound> lazy;
+    uint64_t bound_redos = 0;
+
+    bool lazy_bounds() const {
+        return cfg.solver.lazy_drive_bounds && cfg.solver.stepper == Stepper::Dantzig;
+    }
+    void world_step();
 
     double t() const { return static_cast<double>(n) * cfg.step; }
     ImuReading imu() const;
@@ -114,9 +126,16 @@ void Simulator::Impl::drive_joints() {
     const double h = cfg.step;
     const auto& js = model.joints();
     auto damping = [&](int j) { return cfg.servo.urdf_damping ? js[j].damping : 0.0; };
+    const bool lazy_on = lazy_bounds();
+    lazy.clear();
     auto servo = [&](int j, double target, double kp, double kd) {
         const MotorRow r = implicit_spring_row(kp, kd, damping(j), target, 0.0, robot->q(j), h);
-        robot->set_drive(j, r.vel, r.cfm, js[j].effort > 0 ? js[j].effort : dInfinity);
+        double fmax = js[j].effort > 0 ? js[j].effort : dInfinity;
+        if (lazy_on && std::isfinite(fmax) && !robot->rigid(j)) {
+            lazy.push_back({j, fmax});
+            fmax = dInfinity;
+        }
+        robot->set_drive(j, r.vel, r.cfm, fmax);
     };
     std::vector<double> qv(js.size()), qdv(js.size());
     for (size_t j = 0; j < js.size(); ++j) {
@@ -137,6 +156,27 @@ void Simulator::Impl::drive_joints() {
         // The spring is a spring: no force bound on its row.
         robot->set_drive(j, r.vel, r.cfm, dInfinity);
     }
+}
+
+void Simulator::Impl::world_step() {
+    if (lazy.empty()) {
+        dWorldStep(world, cfg.step);
+        return;
+    }
+    robot->save_state();
+    dWorldStep(world, cfg.step);
+    bool within = true;
+    for (const Bound& b : lazy) {
+        // drive_torque() projects on the hinge axis at the end of the step, the row acted
+        // along the axis at its start: a relative difference of order (rotation per step)^2,
+        // so "at the bound" is taken 1e-6 early and such a step is redone with the bound.
+        within = within && std::fabs(robot->drive_torque(b.joint)) <= b.fmax * (1 - 1e-6);
+    }
+    if (within) return;
+    ++bound_redos;
+    robot->restore_state();
+    for (const Bound& b : lazy) robot->set_drive_bound(b.joint, b.fmax);
+    dWorldStep(world, cfg.step);
 }
 
 void Simulator::Impl::apply_pushes() {
@@ -253,7 +293,7 @@ void Simulator::step() {
     s.apply_pushes();   // events and forces stamped with the end-of-step time
     s.contacts->collide();
     if (s.cfg.solver.stepper == Stepper::Dantzig)
-        dWorldStep(s.world, s.cfg.step);
+        s.world_step();
     else {
         // QuickStep reorders its rows with ODE's one global dRand: seed it from (seed, step) so
         // a step's result never depends on what else ran in the process before.
@@ -322,6 +362,7 @@ RobotTruth Simulator::truth() const {
 }
 
 double Simulator::time() const { return p_->t(); }
+uint64_t Simulator::bound_redos() const { return p_->bound_redos; }
 uint64_t Simulator::steps() const { return p_->n; }
 const ScenarioConfig& Simulator::config() const { return p_->cfg; }
 const std::vector<std::string>& Simulator::joint_names() const { return p_->names; }

@@ -110,6 +110,14 @@ struct SolverConfig {
     Stepper stepper = Stepper::Dantzig;
     int quick_iterations = 25;      // pinned PGS sweeps per step (Quick only)
     double quick_sor = 1.3;         // over-relaxation (ODE's default)
+    // dWorldStep only: take each step with the force bounds of the leg/waist drives (URDF
+    // effort, 50 Nm) off, and take it again with them only if a drive torque ended beyond its
+    // bound. With CFM > 0 on every row the LCP has one solution, so a step whose unbounded
+    // solution is within the bounds is that solution: the same physics (test sim_solver:
+    // < 3e-15 rad on the push trials), and Dantzig no longer pivots on 11 of its 39 rows
+    // outside the unbounded block (README "Performance": 9 % fewer instructions a step,
+    // 1.13-1.20x the speed).
+    bool lazy_drive_bounds = true;
     // Joints held rigid at the initial posture instead of as stiff servos: their bodies are
     // merged into one ODE body (6 constraint rows and 6 DOF fewer each). Only joints whose
     // setpoint never changes in a trial belong here (README "Rigid held joints"); an empty list

@@ -57,9 +57,15 @@ public:
     // Drive row of joint j: implicit spring-damper (implicit_drive.hpp), force bounded by fmax.
     void set_drive(int j, double vel, double cfm, double fmax);
     void release_drive(int j);  // no drive force
+    void set_drive_bound(int j, double fmax);  // the force bound only
     double drive_torque(int j) const;  // torque the drive applied in the last step (URDF sign)
     // Locks joint j at its current angle with a fixed joint (tests: "link blocked").
     void block(int j);
+
+    // Body poses, velocities and accumulated forces, to take a world step again (the contact
+    // joints of the step stay as they are).
+    void save_state();
+    void restore_state();
 
     Eigen::Isometry3d link_pose(int body) const;
     Eigen::Vector3d point(int body, const Eigen::Vector3d& in_link) const;  // world
@@ -79,6 +85,10 @@ private:
     std::vector<dJointFeedback> drive_feedback_;  // sized once: ODE keeps the pointers
     std::vector<double> q_, qd_;
     std::vector<dJointID> blocks_;
+    struct BodyState {
+        dReal pos[3], quat[4], vel[3], avel[3], force[3], torque[3];
+    };
+    std::vector<BodyState> saved_;
 };
 
 }  // namespace wb::sim

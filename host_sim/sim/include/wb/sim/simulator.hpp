@@ -81,6 +81,9 @@ public:
     const std::vector<std::string>& joint_names() const;
     const std::vector<PushEvent>& push_events() const;  // of the last step
     const FallStatus& fall() const;
+    // Steps taken twice because a leg/waist drive reached its force bound
+    // (SolverConfig::lazy_drive_bounds); a diagnostic.
+    uint64_t bound_redos() const;
 
     // Test hooks: lock a joint (node id) at its current angle; the hand-shoulder geometry.
     void block_node(int node);
