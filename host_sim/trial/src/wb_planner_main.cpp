@@ -15,6 +15,7 @@
 #include <wallbrace/robot_state_t.hpp>
 
 #include "wb/trial/cli.hpp"
+#include "wb/trial/lcm_subscribe.hpp"
 #include "wb/trial/planner_node.hpp"
 #include "wb/trial/summary.hpp"
 
@@ -57,13 +58,12 @@ void usage(std::FILE* f) {
 struct Handler {
     wb::trial::PlannerNode* node;
     bool started = false, ended = false;
-    void on_state(const lcm::ReceiveBuffer*, const std::string&, const wallbrace::robot_state_t* m) {
+    void on_state(const wallbrace::robot_state_t& m) {
         started = true;
-        node->on_state(*m);
+        node->on_state(m);
     }
-    void on_sim_event(const lcm::ReceiveBuffer*, const std::string&,
-                      const wallbrace::planner_event_t* m) {
-        if (m->kind == "end") ended = true;
+    void on_sim_event(const wallbrace::planner_event_t& m) {
+        if (m.kind == "end") ended = true;
     }
 };
 
@@ -118,8 +118,10 @@ int main(int argc, char** argv) {
         wb::trial::RobotBusSync sync(&sock.iface);
         wb::trial::PlannerNode node(cfg, sync.bus(), &lcm, &sync);
         Handler h{&node};
-        lcm.subscribe("WB_STATE", &Handler::on_state, &h);
-        lcm.subscribe("WB_SIM_EVENT", &Handler::on_sim_event, &h);
+        wb::trial::subscribe_decoded<wallbrace::robot_state_t, Handler, &Handler::on_state>(
+            lcm, "WB_STATE", &h);
+        wb::trial::subscribe_decoded<wallbrace::planner_event_t, Handler, &Handler::on_sim_event>(
+            lcm, "WB_SIM_EVENT", &h);
         std::fprintf(stderr, "wb-planner: on %s and %s, theta_th %.4f rad, arms %s\n", bus_if.c_str(),
                      lcm_url.c_str(), node.planner().threshold(), cfg.arm.arms_enabled ? "on" : "off");
         double idle = 0;

@@ -22,6 +22,7 @@
 #include "wb/sim/state_publisher.hpp"
 #include "wb/trial/lockstep.hpp"
 #include "wb/trial/cli.hpp"
+#include "wb/trial/lcm_subscribe.hpp"
 #include "wb/trial/planner_node.hpp"
 #include "wb/trial/summary.hpp"
 
@@ -122,7 +123,8 @@ wb::sim::PushConfig parse_push(const std::string& text) {
 class ExternalPlanner {
 public:
     ExternalPlanner(lcm::LCM& lcm, double timeout_s) : lcm_(lcm), timeout_s_(timeout_s) {
-        lcm_.subscribe("WB_PLANNER", &ExternalPlanner::on_status, this);
+        wb::trial::subscribe_decoded<wallbrace::planner_status_t, ExternalPlanner,
+                                     &ExternalPlanner::on_status>(lcm_, "WB_PLANNER", this);
     }
     // Before the first state: the planner process says it is up (state_seq -1 heartbeats).
     void wait_up() {
@@ -145,9 +147,9 @@ private:
             lcm_.handleTimeout(std::max(1, static_cast<int>(left * 1000)));
         }
     }
-    void on_status(const lcm::ReceiveBuffer*, const std::string&, const wallbrace::planner_status_t* m) {
+    void on_status(const wallbrace::planner_status_t& m) {
         heard_ = true;
-        last_seq_ = std::max(last_seq_, m->state_seq);
+        last_seq_ = std::max(last_seq_, m.state_seq);
     }
     lcm::LCM& lcm_;
     double timeout_s_;
