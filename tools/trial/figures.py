@@ -119,7 +119,7 @@ def ellipses(tr: Trial, out: Path) -> str | None:
         draw_stiffness(ax, p.k_cd, p.k_c, p.hand, p.elbow, p.rho, p.mu)
         ax.set_title(f"{ARM_NAMES.get(arm, arm)} arm, t = {p.utime / 1e6:.3f} s\n"
                      f"q = [{p.q[0]:.2f}, {p.q[1]:.2f}], K_qi = diag({p.k_qi[0]:.1f}, "
-                     f"{p.k_qi[1]:.1f}), {p.method}/{p.norm} cost {p.cost:.3g}, {p.status}"
+                     f"{p.k_qi[1]:.1f})\n{p.method}/{p.norm} cost {p.cost:.3g}, {p.status}"
                      + (" (fallback)" if p.fallback else ""), fontsize=9)
     _save(fig, out)
     return None
