@@ -196,7 +196,7 @@ def _log_states(out: Path) -> int:
 def test_killed_logger_is_named_and_everything_stops(tmp_path):
     out = tmp_path / "trial"
     r = run([str(short_paper(tmp_path, duration=30.0)), "--out", str(out), "--transport",
-             "inproc", "--no-report", "--inject-kill", "lcm-logger@1.0"])
+             "inproc", "--no-report", "--inject-kill", "lcm-logger@0.5"])
     assert r.returncode == 1
     assert "lcm-logger stopped during the trial (killed by signal SIGKILL)" in r.stderr
     stopped = dict(json.loads((out / "logs" / "stopped.json").read_text()))
@@ -211,7 +211,7 @@ def test_killed_logger_is_named_and_everything_stops(tmp_path):
 def test_killed_board_process_is_named_and_log_kept(tmp_path):
     out = tmp_path / "trial"
     r = run([str(short_paper(tmp_path, duration=30.0)), "--out", str(out), "--transport",
-             "vcan", "--no-report", "--inject-kill", "board node 2@8"], timeout=1800)
+             "vcan", "--no-report", "--inject-kill", "board node 2@2"], timeout=1800)
     assert r.returncode == 1, r.stderr[-2000:]
     assert "board node 2 (armjoint-board) stopped during the trial (killed by signal SIGKILL)" \
         in r.stderr

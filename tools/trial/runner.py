@@ -196,7 +196,8 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
     returns the merged component summaries. Raises TrialError naming a failed component.
 
     inject_kill "NAME@S" (fault injection for the tests): SIGKILL the first component whose name
-    starts with NAME, S wall seconds after wb-sim started. `stopped`, when given, receives
+    starts with NAME, S wall seconds after the LCM log first holds 100 kB (a few dozen state
+    messages: the trial is under way however slow the machine). `stopped`, when given, receives
     (name, exit description) of every component once all are stopped."""
     progress = progress or (lambda m: None)
     if recv_buf_size() < 2 << 20:
@@ -257,13 +258,17 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         progress(f"running ({transport}): {cfg['trial']['duration_s']} s simulated")
         t0 = time.monotonic()
         last, shown = 0.0, ""
+        kill_armed_at = None
         while simc.alive():
-            if kill_name is not None and time.monotonic() - t0 >= kill_after:
+            if kill_name is not None and kill_armed_at is None and \
+                    (out / LOG_NAME).stat().st_size >= 100_000:
+                kill_armed_at = time.monotonic()
+            if kill_armed_at is not None and time.monotonic() - kill_armed_at >= kill_after:
                 victim = next(c for c in sup.components if c.name.startswith(kill_name))
                 progress(f"fault injection: SIGKILL {victim.name}")
                 os.killpg(victim.proc.pid, signal.SIGKILL)
                 victim.proc.wait()
-                kill_name = None
+                kill_name, kill_armed_at = None, None
             others = [c for c in sup.components if c is not simc and c.name != "wb-planner"]
             for c in others:
                 if not c.alive():
