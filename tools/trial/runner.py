@@ -18,15 +18,12 @@ from __future__ import annotations
 import json
 import os
 import random
-import shutil
 import signal
 import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-
-from . import config as trial_config
 
 ROOT = Path(__file__).resolve().parents[2]
 LOG_NAME = "trial.lcmlog"
@@ -105,6 +102,7 @@ class Component:
     argv: list[str]
     log: Path
     stdout: Path | None = None
+    may_finish: bool = False  # exit status 0 before wb-sim ends is normal (the planner)
     proc: subprocess.Popen | None = None
     files: list = field(default_factory=list)
 
@@ -174,11 +172,13 @@ class Supervisor:
         self.components.append(c)
         return c
 
-    def check_alive(self, except_: Component | None = None) -> None:
+    def check_alive(self, skip: tuple = ()) -> None:
+        """Raises TrialError naming the first component that has stopped when it should not."""
         for c in self.components:
-            if c is not except_ and not c.alive():
-                raise TrialError(f"{c.name} stopped during the trial ({c.describe_exit()}); "
-                                 f"last lines of {c.log.name}:\n{c.tail()}")
+            if c in skip or c.alive() or (c.may_finish and c.proc.returncode == 0):
+                continue
+            raise TrialError(f"{c.name} stopped during the trial ({c.describe_exit()}); "
+                             f"last lines of {c.log.name}:\n{c.tail()}")
 
     def stop_all(self, logger: Component | None = None) -> None:
         for c in reversed(self.components):
@@ -250,7 +250,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                                                "vcan0", "--summary", str(planner_summary)]
                                 + (["--wall-distance", repr(cfg["wall"]["distance_m"]),
                                     "--wall-incline", repr(cfg["wall"]["incline_mu"])])
-                                + planner_args(cfg), logs / "wb-planner.log"))
+                                + planner_args(cfg), logs / "wb-planner.log", may_finish=True))
             sim += ["--transport", "vcan", "--bus", "vcan0", "--plant", "vcan1",
                     "--planner", "external"]
         simc = sup.start(Component("wb-sim", [str(b / "wb-sim")] + sim, logs / "wb-sim.log",
@@ -269,11 +269,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                 os.killpg(victim.proc.pid, signal.SIGKILL)
                 victim.proc.wait()
                 kill_name, kill_armed_at = None, None
-            others = [c for c in sup.components if c is not simc and c.name != "wb-planner"]
-            for c in others:
-                if not c.alive():
-                    raise TrialError(f"{c.name} stopped during the trial ({c.describe_exit()}); "
-                                     f"last lines of {c.log.name}:\n{c.tail()}")
+            sup.check_alive(skip=(simc,))
             if time.monotonic() - t0 > sim_timeout_s:
                 raise TrialError(f"wb-sim did not finish within {sim_timeout_s} s")
             if time.monotonic() - last > 5:
