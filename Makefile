@@ -6,7 +6,8 @@
 #                   OUT=folder) with its report; prints where the report is
 #   make sweep      push-survival sweep, arms against stabilizer only (SWEEP_ARGS=...)
 #   make hil-script the scripted HIL session over vcan (boards + scripted master + plant stand-in)
-#   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed
+#   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed;
+#                   simulation speed (sim-bench; both bus modes in one guest)
 #   make fuzz       the long fuzz run of the board frame handler (FUZZ_RUNS per backend)
 #   make setup      install the Debian packages and the Python venv (.venv)
 #   make clean      remove build/
@@ -31,7 +32,7 @@ TRIAL_ENV := WB_BIN=$(REL)/bin WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACK
 all: host
 
 help:
-	@sed -n '2,13p' Makefile
+	@sed -n '2,14p' Makefile
 
 setup:
 	@bash tools/setup.sh
