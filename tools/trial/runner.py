@@ -163,9 +163,8 @@ def _wait_for(pred, timeout: float, what: str) -> None:
 class Supervisor:
     """Starts components, watches them, and stops all of them whatever happens."""
 
-    def __init__(self, progress=None):
+    def __init__(self):
         self.components: list[Component] = []
-        self.progress = progress or (lambda m: None)
 
     def start(self, c: Component) -> Component:
         c.start()
@@ -210,7 +209,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         kill_after = float(t)
     b = bin_dir()
     url = lcm_url(free_port())
-    sup = Supervisor(progress)
+    sup = Supervisor()
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     config_text = out / "config.toml"

@@ -13,11 +13,11 @@ void usage_error(const char* prog, const std::string& msg) {
     std::exit(2);
 }
 
-double parse_number(const char* prog, const std::string& opt, const std::string& s) {
+double parse_number(const std::string& opt, const std::string& s) {
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
     if (end == s.c_str() || *end != '\0' || !std::isfinite(v))
-        usage_error(prog, opt + ": '" + s + "' is not a number");
+        throw std::invalid_argument(opt + ": '" + s + "' is not a number");
     return v;
 }
 

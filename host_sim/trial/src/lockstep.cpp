@@ -101,9 +101,7 @@ void HoldMaster::after_step(uint32_t) { master_.poll(sim_.time()); }
 
 Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, TickHooks& hooks, RobotBusSync* sync)
     : sim_(sim), plant_(plant), hooks_(&hooks), sync_(sync) {
-    for (int n : plant_.nodes())
-        if (n < 1 || n > sim::kNumNodes) throw std::invalid_argument("Lockstep: node id");
-    sensors_.resize(plant_.nodes().size());
+    check_nodes();
 }
 
 Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, CanMaster& master, const ArmHold& hold,
@@ -113,6 +111,10 @@ Lockstep::Lockstep(sim::Simulator& sim, PlantLink& plant, CanMaster& master, con
       own_hooks_(std::make_unique<HoldMaster>(sim, master, plant.nodes(), hold)),
       hooks_(own_hooks_.get()),
       sync_(sync) {
+    check_nodes();
+}
+
+void Lockstep::check_nodes() {
     for (int n : plant_.nodes())
         if (n < 1 || n > sim::kNumNodes) throw std::invalid_argument("Lockstep: node id");
     sensors_.resize(plant_.nodes().size());

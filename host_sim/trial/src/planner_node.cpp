@@ -12,6 +12,7 @@
 #include <wallbrace/robot_state_t.hpp>
 
 #include "wb/planner/stiffness.hpp"
+#include "wb/trial/cli.hpp"
 
 namespace wb::trial {
 
@@ -232,26 +233,14 @@ void PlannerNode::publish_status() {
 
 // ---- options shared by wb-sim and wb-planner -------------------------------------------------
 
-namespace {
-
-double num(const std::string& opt, const char* s) {
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !std::isfinite(v))
-    throw std::invalid_argument(opt + ": '" + s + "' is not a number");
-  return v;
-}
-
-}  // namespace
-
 bool parse_planner_option(const std::string& opt, const char* v, PlannerNodeConfig* cfg) {
   planner::ArmPlannerConfig& a = cfg->arm;
   if (opt == "--x-star") {
-    a.x_star = num(opt, v);
+    a.x_star = parse_number(opt, v);
   } else if (opt == "--com-height") {
-    a.com_height = num(opt, v);
+    a.com_height = parse_number(opt, v);
   } else if (opt == "--debounce") {
-    a.debounce_s = num(opt, v);
+    a.debounce_s = parse_number(opt, v);
   } else if (opt == "--kcd") {
     double k[4];
     std::string s = v;
@@ -259,31 +248,31 @@ bool parse_planner_option(const std::string& opt, const char* v, PlannerNodeConf
       const size_t comma = s.find(',');
       if ((i < 3) == (comma == std::string::npos))
         throw std::invalid_argument("--kcd: expected k11,k12,k21,k22, got '" + std::string(v) + "'");
-      k[i] = num("--kcd", s.substr(0, comma).c_str());
+      k[i] = parse_number("--kcd", s.substr(0, comma).c_str());
       s = i < 3 ? s.substr(comma + 1) : "";
     }
     a.k_cd << k[0], k[1], k[2], k[3];
   } else if (opt == "--k-qf") {
-    a.k_qf = num(opt, v);
+    a.k_qf = parse_number(opt, v);
   } else if (opt == "--k-qi-max") {
-    a.k_qi_max = num(opt, v);
+    a.k_qi_max = parse_number(opt, v);
   } else if (opt == "--k-qi-min") {
-    a.k_qi_min = num(opt, v);
+    a.k_qi_min = parse_number(opt, v);
   } else if (opt == "--damping-c") {
-    a.damping_c = num(opt, v);
+    a.damping_c = parse_number(opt, v);
   } else if (opt == "--tau-cap") {
-    a.tau_cap = num(opt, v);
+    a.tau_cap = parse_number(opt, v);
   } else if (opt == "--rest-stiffness") {
-    a.rest_k_qi = num(opt, v);
+    a.rest_k_qi = parse_number(opt, v);
   } else if (opt == "--method") {
     if (!planner::method_from_name(v, &a.method) || a.method == planner::Method::kReference)
       throw std::invalid_argument("--method: '" + std::string(v) + "' is not default or paper");
   } else if (opt == "--alpha-min") {
-    a.alpha_min = num(opt, v);
+    a.alpha_min = parse_number(opt, v);
     if (!(a.alpha_min > 0 && a.alpha_min <= 1))
       throw std::invalid_argument("--alpha-min: must be in (0, 1]");
   } else if (opt == "--alpha-rate") {
-    const double hz = num(opt, v);
+    const double hz = parse_number(opt, v);
     if (!(hz >= 200 && hz <= 1000)) throw std::invalid_argument("--alpha-rate: must be in [200, 1000] Hz");
     cfg->alpha_period = 1.0 / hz;
   } else if (opt == "--arms") {

@@ -29,10 +29,6 @@ constexpr const char* kProg = "wb-planner";
 
 [[noreturn]] void bad_usage(const std::string& msg) { wb::trial::usage_error(kProg, msg); }
 
-double number(const std::string& opt, const std::string& s) {
-    return wb::trial::parse_number(kProg, opt, s);
-}
-
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
@@ -85,11 +81,11 @@ int main(int argc, char** argv) {
             } else if (a == "--bus") {
                 bus_if = val();
             } else if (a == "--wall-distance") {
-                cfg.arm.wall_distance = number(a, val());
+                cfg.arm.wall_distance = wb::trial::parse_number(a, val());
             } else if (a == "--wall-incline") {
-                cfg.arm.wall_mu = number(a, val());
+                cfg.arm.wall_mu = wb::trial::parse_number(a, val());
             } else if (a == "--idle-timeout") {
-                idle_timeout = number(a, val());
+                idle_timeout = wb::trial::parse_number(a, val());
             } else if (a == "--summary") {
                 summary_path = val();
             } else if (i + 1 < argc && wb::trial::parse_planner_option(a, argv[i + 1], &cfg)) {

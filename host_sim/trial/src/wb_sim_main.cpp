@@ -36,10 +36,6 @@ constexpr const char* kProg = "wb-sim";
 
 [[noreturn]] void bad_usage(const std::string& msg) { wb::trial::usage_error(kProg, msg); }
 
-double number(const std::string& opt, const std::string& s) {
-    return wb::trial::parse_number(kProg, opt, s);
-}
-
 void usage(std::FILE* f) {
     std::fprintf(
         f,
@@ -97,13 +93,14 @@ wb::sim::PushConfig parse_push(const std::string& text) {
     if (f.size() != 3 && f.size() != 6 && f.size() != 7)
         bad_usage("--push: expected T,D,F[,DX,DY,DZ[,POINT]], got '" + text + "'");
     wb::sim::PushConfig p;
-    p.start = number("--push start", f[0]);
-    p.duration = number("--push duration", f[1]);
-    p.magnitude = number("--push force", f[2]);
+    p.start = wb::trial::parse_number("--push start", f[0]);
+    p.duration = wb::trial::parse_number("--push duration", f[1]);
+    p.magnitude = wb::trial::parse_number("--push force", f[2]);
     if (p.start < 0 || p.duration <= 0 || p.magnitude < 0)
         bad_usage("--push: start >= 0, duration > 0, force >= 0");
     if (f.size() >= 6)
-        for (int i = 0; i < 3; ++i) p.direction[i] = number("--push direction", f[3 + i]);
+        for (int i = 0; i < 3; ++i)
+            p.direction[i] = wb::trial::parse_number("--push direction", f[3 + i]);
     if (std::sqrt(p.direction[0] * p.direction[0] + p.direction[1] * p.direction[1] +
                   p.direction[2] * p.direction[2]) < 1e-9)
         bad_usage("--push: direction has zero length");
@@ -203,32 +200,32 @@ int main(int argc, char** argv) {
                 usage(stdout);
                 return 0;
             } else if (a == "--duration") {
-                duration = number(a, val());
+                duration = wb::trial::parse_number(a, val());
             } else if (a == "--push") {
                 cfg.pushes.push_back(parse_push(val()));
             } else if (a == "--push-force") {
-                push_force = number(a, val());
+                push_force = wb::trial::parse_number(a, val());
             } else if (a == "--push-start") {
-                push_start = number(a, val());
+                push_start = wb::trial::parse_number(a, val());
             } else if (a == "--push-duration") {
-                push_duration = number(a, val());
+                push_duration = wb::trial::parse_number(a, val());
             } else if (a == "--wall-distance") {
-                cfg.wall.distance = number(a, val());
+                cfg.wall.distance = wb::trial::parse_number(a, val());
                 if (cfg.wall.distance <= 0) cfg.wall.enabled = false;  // old form of --no-wall
             } else if (a == "--wall-incline") {
-                cfg.wall.incline = number(a, val());
+                cfg.wall.incline = wb::trial::parse_number(a, val());
             } else if (a == "--wall-friction") {
-                cfg.wall.friction = number(a, val());
+                cfg.wall.friction = wb::trial::parse_number(a, val());
             } else if (a == "--no-wall") {
                 cfg.wall.enabled = false;
             } else if (a == "--seed") {
-                cfg.seed = static_cast<uint64_t>(number(a, val()));
+                cfg.seed = static_cast<uint64_t>(wb::trial::parse_number(a, val()));
             } else if (a == "--state-rate") {
-                cfg.publish_rate = number(a, val());
+                cfg.publish_rate = wb::trial::parse_number(a, val());
             } else if (a == "--stop-after-fall") {
-                stop_after_fall = number(a, val());
+                stop_after_fall = wb::trial::parse_number(a, val());
             } else if (a == "--max-speed") {
-                max_speed = number(a, val());
+                max_speed = wb::trial::parse_number(a, val());
                 if (max_speed < 0) bad_usage("--max-speed must be >= 0");
             } else if (a == "--config-text") {
                 config_text_path = val();
@@ -241,9 +238,9 @@ int main(int argc, char** argv) {
             } else if (a == "--planner") {
                 planner_mode = val();
             } else if (a == "--planner-timeout") {
-                planner_timeout = number(a, val());
+                planner_timeout = wb::trial::parse_number(a, val());
             } else if (a == "--hold-stiffness") {
-                hold.k_qi = number(a, val());
+                hold.k_qi = wb::trial::parse_number(a, val());
             } else if (a == "--lcm-url") {
                 lcm_url = val();
             } else if (a == "--trajectory") {

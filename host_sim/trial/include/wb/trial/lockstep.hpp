@@ -102,6 +102,8 @@ public:
     double hold_target(int node) const;  // [rad]; only with the stand-in master
 
 private:
+    void check_nodes();  // node ids 1..4; sizes the sensor buffer
+
     sim::Simulator& sim_;
     PlantLink& plant_;
     std::unique_ptr<HoldMaster> own_hooks_;
