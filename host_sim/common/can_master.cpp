@@ -37,6 +37,21 @@ void CanMaster::mode(int node, int cmd) {
   v[WB_MODE_MODE_CMD] = cmd;
   v[WB_MODE_MODE_COUNTER] = ctr_mode_[node];
   send(encode(t, static_cast<unsigned>(node), v));
+  mode_to_nodes(node, cmd);
+}
+
+// What a MODE command means for the enable sequence's view of the node(s) it went to.
+void CanMaster::mode_to_nodes(int node, int cmd) {
+  for (int n = 1; n <= 4; ++n) {
+    if (node != 0 && node != n) continue;
+    if (cmd == 1) {
+      commanded_on_[n] = true;  // ENABLE: from now on, DISABLED or BOOT means it restarted
+    } else if (cmd == 0 || (cmd == 3 && live_state_[n] != static_cast<int>(BoardState::Enabled))) {
+      // DISABLE, or CLEAR_FAULT of a SAFE or FAULT board: DISABLED is what we asked for
+      commanded_on_[n] = false;
+      seen_enabled_[n] = false;
+    }
+  }
 }
 
 void CanMaster::enable(int node) { mode(node, 1); }
@@ -179,11 +194,13 @@ void CanMaster::poll(double t) {
       tl.tau_m = d.value[WB_TELEM_B_TB_TAU_M];
       tl.state = d.raw[WB_TELEM_B_TB_STATE];
       tl.limits = d.raw[WB_TELEM_B_TB_LIMITS];
+      live_state_[n] = tl.state;
     } else {
       ++l.heartbeats;
       BoardHealth& h = health_[n];
       h.last_heartbeat = t;
       h.state = d.raw[WB_HEARTBEAT_HB_STATE];
+      live_state_[n] = h.state;
       h.faults = d.raw[WB_HEARTBEAT_HB_FAULTS];
       if (d.raw[WB_HEARTBEAT_HB_REJECTED] != h.rejected && h.proto_hash >= 0) {
         log("node " + std::to_string(n) + " rejected " +
@@ -199,8 +216,7 @@ void CanMaster::poll(double t) {
       h.proto_hash = d.raw[WB_HEARTBEAT_HB_PROTO_HASH];
     }
   }
-  // health, per arm
-  std::array<bool, 2> ok{{true, true}};
+  // health, per node
   for (int n : nodes_) {
     BoardHealth& h = health_[n];
     bool missing = h.last_heartbeat < 0 ? t > hb_timeout_ : t - h.last_heartbeat > hb_timeout_;
@@ -210,11 +226,21 @@ void CanMaster::poll(double t) {
       }
       h.missing = missing;
     }
-    bool bad = missing || h.state == static_cast<int>(BoardState::Fault) ||
-               h.state == static_cast<int>(BoardState::Safe) || h.proto_hash != static_cast<int>(WB_PROTO_HASH);
-    if (h.last_heartbeat < 0 && t <= hb_timeout_) bad = false;  // still coming up
     update_link_health(n, t);
-    if (bad || h.unreliable) ok[group_of(n)] = false;
+    track_enabled(n);
+  }
+  for (int g = 0; g < 2; ++g) rejoin_arm(g, t);
+  // health, per arm
+  std::array<bool, 2> ok{{true, true}};
+  for (int n : nodes_) {
+    const BoardHealth& h = health_[n];
+    // the newest state the board reported (TELEM_B every 5 ms, heartbeat every 100 ms): after
+    // the enable sequence the arm must be fed at once, before the board's watchdog expires
+    const int st = live_state_[n];
+    bool bad = h.missing || st == static_cast<int>(BoardState::Fault) ||
+               st == static_cast<int>(BoardState::Safe) || h.proto_hash != static_cast<int>(WB_PROTO_HASH);
+    if (h.last_heartbeat < 0 && t <= hb_timeout_) bad = false;  // still coming up
+    if (bad || h.unreliable || lost_[n]) ok[group_of(n)] = false;
   }
   for (int g = 0; g < 2; ++g) {
     if (ok[g] != arm_ok_[g]) {
@@ -223,6 +249,74 @@ void CanMaster::poll(double t) {
       arm_ok_[g] = ok[g];
     }
   }
+}
+
+// A node this master enabled, that reported ENABLED, and now is missing or reports BOOT or
+// DISABLED (which no command of ours asked for: see mode_to_nodes) has lost its state: it
+// restarted, or its power or link went away.
+void CanMaster::track_enabled(int n) {
+  const int st = live_state_[n];
+  if (commanded_on_[n] && st == static_cast<int>(BoardState::Enabled) && !health_[n].missing)
+    seen_enabled_[n] = true;
+  if (lost_[n] && !rejoin_ && commanded_on_[n] && st == static_cast<int>(BoardState::Enabled)) {
+    // without the rejoin policy, an operator's explicit ENABLE brings the node back
+    lost_[n] = false;
+    log("node " + std::to_string(n) + " ENABLED again (an explicit ENABLE)");
+  }
+  if (!seen_enabled_[n] || lost_[n]) return;
+  const bool rebooted = st == static_cast<int>(BoardState::Boot) ||
+                        st == static_cast<int>(BoardState::Disabled);
+  if (!health_[n].missing && !rebooted) return;
+  lost_[n] = true;
+  rejoin_cmd_t_[n] = -1;
+  log("node " + std::to_string(n) + " lost (" +
+      (health_[n].missing ? std::string("no heartbeat") : "it reports " + std::string(
+           st == static_cast<int>(BoardState::Boot) ? "BOOT" : "DISABLED") + ": it restarted") +
+      "): its arm is out " +
+      (rejoin_ ? "until it rejoins through the enable sequence" : "(rejoin off)"));
+}
+
+// The enable sequence for an arm with a lost board (the policy in can_master.hpp).
+void CanMaster::rejoin_arm(int g, double t) {
+  std::vector<int> arm;
+  for (int n : nodes_)
+    if (group_of(n) == g) arm.push_back(n);
+  const bool any_lost = std::any_of(arm.begin(), arm.end(), [&](int n) { return lost_[n]; });
+  if (!rejoin_ || !any_lost) return;
+  for (int n : arm) {  // every board of the arm present, reliable, on this protocol, no FAULT
+    const BoardHealth& h = health_[n];
+    const int st = live_state_[n];
+    if (h.missing || h.unreliable || h.proto_hash != static_cast<int>(WB_PROTO_HASH) || st < 0 ||
+        st == static_cast<int>(BoardState::Boot) || st == static_cast<int>(BoardState::Fault))
+      return;
+  }
+  bool all_on = true;
+  for (int n : arm) {
+    const int st = live_state_[n];
+    if (st == static_cast<int>(BoardState::Enabled)) continue;
+    all_on = false;
+    // the next step at once; the same step again only after rejoin_retry_s
+    if (rejoin_cmd_t_[n] >= 0 && rejoin_cmd_state_[n] == st && t - rejoin_cmd_t_[n] < rejoin_retry_s)
+      continue;
+    rejoin_cmd_t_[n] = t;
+    rejoin_cmd_state_[n] = st;
+    if (st == static_cast<int>(BoardState::Safe)) {
+      log("rejoin: CLEAR_FAULT to node " + std::to_string(n) + " (SAFE)");
+      clear_fault(n);
+    } else {
+      log("rejoin: ENABLE to node " + std::to_string(n) + " (DISABLED)");
+      enable(n);
+    }
+  }
+  if (!all_on) return;
+  std::string which;
+  for (int n : arm) {
+    which += (which.empty() ? "" : ", ") + std::to_string(n);
+    lost_[n] = false;
+    rejoin_cmd_t_[n] = -1;
+  }
+  log(std::string(g == 0 ? "right" : "left") + " arm rejoined: nodes " + which +
+      " ENABLED again through the enable sequence");
 }
 
 }  // namespace wb

@@ -19,7 +19,15 @@
 //     LinkStats. A node with link_reject_limit or more rejected frames within the last
 //     link_window_s is UNRELIABLE, and its arm is not usable (logged with the counts) until a
 //     whole window passes with fewer: a healthy bus rejects none, one hit or a board's reboot
-//     (one stale counter) must not stop an arm, a flood or a failing transceiver must.
+//     (one stale counter) must not stop an arm, a flood or a failing transceiver must;
+//   - a board that was ENABLED and is then LOST (missing, or reporting BOOT or DISABLED without
+//     a DISABLE or CLEAR_FAULT from this master: it restarted) keeps its arm out of use until it
+//     rejoins. It rejoins only through the enable sequence (set_rejoin(true); off by default):
+//     once every board of the arm is present again on this protocol, reliable and not FAULT,
+//     the master sends CLEAR_FAULT to the arm's SAFE boards, then ENABLE to its DISABLED ones
+//     (each resent after rejoin_retry_s while the board's reported state has not followed), and
+//     the arm is usable again when both report ENABLED. A board never enables itself after a
+//     restart (it boots DISABLED: firmware/app/README.md), and a FAULT is never cleared here.
 #pragma once
 
 #include <array>
@@ -95,6 +103,14 @@ class CanMaster {
   // Alpha to both joints of an arm (group 0 right: nodes 1, 2; group 1 left: nodes 3, 4).
   bool send_alpha(int group, double alpha);
   void feed_enabled(bool on) { feed_ = on; }
+  // The rejoin of a restarted board through the enable sequence (see the policy above).
+  void set_rejoin(bool on) { rejoin_ = on; }
+  // A command of the enable sequence is resent when the board's state has not followed it
+  // within this time: ten telemetry periods (TELEM_B carries the state every 5 ms), so a lost
+  // MODE frame delays the rejoin by 50 ms, and a board is never sent two in one heartbeat.
+  static constexpr double rejoin_retry_s = 0.05;
+  // true from a board's loss until its arm has rejoined
+  bool lost(int node) const { return lost_.at(node); }
 
   // Drains the bus, updates telemetry and health at sim time t.
   void poll(double t);
@@ -120,6 +136,9 @@ class CanMaster {
   wb_reject check_sequence(int node, int type, const wb_frame_desc& d, const int32_t* raw);
   void rejected(int node, wb_reject why, double t);
   void update_link_health(int node, double t);
+  void track_enabled(int node);
+  void rejoin_arm(int group, double t);
+  void mode_to_nodes(int node, int cmd);
 
   wb_bus* bus_;
   std::vector<int> nodes_;
@@ -141,6 +160,14 @@ class CanMaster {
   double link_window_ = 1.0;
   uint64_t foreign_ = 0;
   std::array<bool, 2> arm_ok_{{true, true}};
+  // the enable sequence's view of each node: the state its newest TELEM_B or HEARTBEAT
+  // reported, whether this master commanded it on (ENABLE, no DISABLE or CLEAR_FAULT since)
+  // and it then reported ENABLED, whether it is lost, and when the sequence last commanded it
+  std::array<int, 5> live_state_{{-1, -1, -1, -1, -1}};
+  std::array<bool, 5> commanded_on_{}, seen_enabled_{}, lost_{};
+  std::array<double, 5> rejoin_cmd_t_{{-1, -1, -1, -1, -1}};
+  std::array<int, 5> rejoin_cmd_state_{{-1, -1, -1, -1, -1}};  // the state it was commanded in
+  bool rejoin_ = false;
   std::vector<MasterEvent> events_;
   uint64_t sent_ = 0, received_ = 0, decode_errors_ = 0;
 };

@@ -1,9 +1,11 @@
 // test_can_master.cpp - the host CAN master against four boards in-process (the same board code
 // and frames as on the robot): enable, setpoints and alpha arriving, NaN refused, saturation,
 // the health policy when a board goes missing, and the rejection of bad board-to-master frames
-// (counted per node and reason) with the policy that stops an arm on a flood of them.
+// (counted per node and reason) with the policy that stops an arm on a flood of them, and a
+// restarted board's rejoin, only through the enable sequence (or not at all with rejoin off).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -78,6 +80,46 @@ class Rig : public ::testing::Test {
   void run(int ticks, int silent_node = 0) {
     for (int i = 0; i < ticks; ++i) tick(silent_node);
   }
+  // A power cycle of a board: what was sent to it while it was off is gone, and it boots as
+  // a fresh board (BOOT, then DISABLED on its first tick).
+  void restart(int node) {
+    wb_can_frame f;
+    while (wb_bus_recv(rb_[node - 1], &f, 0) == 1) {
+    }
+    while (wb_bus_recv(pb_[node - 1], &f, 0) == 1) {
+    }
+    wb_board_config cfg = boards_[node - 1].cfg;
+    wb_board_init(&boards_[node - 1], &cfg);
+  }
+  // Enabled and fed with setpoints on all four boards for `ticks` ms.
+  void enable_and_feed(const wb::JointSetpoint& sp, int ticks) {
+    run(10);
+    master_->enable();
+    for (int k = 0; k < ticks / 10; ++k) {
+      for (int n = 1; n <= 4; ++n) master_->send_setpoint(n, sp);
+      run(10);
+    }
+  }
+  // The planner's side: setpoints every 10 ms to every usable arm (send_setpoint skips the
+  // others); returns the time of the first event `what`, or -1.
+  double feed_until(const wb::JointSetpoint& sp, int ticks, const std::string& what,
+                    int silent_node = 0) {
+    double at = -1;
+    for (int k = 0; k < ticks; ++k) {
+      if (k % 10 == 0)
+        for (int n = 1; n <= 4; ++n) master_->send_setpoint(n, sp);
+      tick(silent_node);
+      for (const auto& e : master_->take_events()) {
+        events_.push_back(e.what);
+        if (at < 0 && e.what == what) at = e.t;
+      }
+    }
+    return at;
+  }
+  bool logged(const std::string& what) const {
+    return std::find(events_.begin(), events_.end(), what) != events_.end();
+  }
+  std::vector<std::string> events_;
 
   wb_inproc_bus robot_{}, plant_{};
   wb_board boards_[4];
@@ -346,6 +388,97 @@ TEST_F(Rig, SpoofedFloodIsRejectedAndCounted) {
   std::printf("spoofed %llu: rejected %llu (crc %llu), accepted beyond what was sent %llu\n",
               static_cast<unsigned long long>(spoofed), static_cast<unsigned long long>(rejected),
               static_cast<unsigned long long>(crc), static_cast<unsigned long long>(excess));
+}
+
+TEST_F(Rig, RestartedBoardRejoinsOnlyThroughTheEnableSequence) {
+  master_->set_rejoin(true);
+  wb::JointSetpoint sp;
+  sp.k_qi = 60;
+  enable_and_feed(sp, 300);
+  ASSERT_TRUE(master_->arm_usable(0));
+  (void)master_->take_events();
+  // node 1 loses power for 0.5 s: missing after 0.35 s, its arm stopped, node 2's watchdog
+  // takes it to SAFE 0.1 s later
+  feed_until(sp, 500, "", /*silent_node=*/1);
+  EXPECT_TRUE(logged("node 1 lost (no heartbeat): its arm is out until it rejoins through the "
+                     "enable sequence"));
+  EXPECT_TRUE(master_->lost(1));
+  EXPECT_FALSE(master_->arm_usable(0));
+  EXPECT_EQ(boards_[1].state, WB_STATE_SAFE);
+  EXPECT_TRUE(master_->arm_usable(1));  // the left arm goes on
+  // power back: the board boots DISABLED and stays so until the master's ENABLE
+  restart(1);
+  const double t_on = t_ * 1e-3;
+  double enable_sent = -1, first_enabled = -1;
+  for (int k = 0; k < 400 && first_enabled < 0; ++k) {
+    const double e = feed_until(sp, 1, "rejoin: ENABLE to node 1 (DISABLED)");
+    if (e >= 0 && enable_sent < 0) enable_sent = e;
+    if (boards_[0].state == WB_STATE_ENABLED) first_enabled = t_ * 1e-3;
+  }
+  ASSERT_GE(enable_sent, 0) << "the master never sent ENABLE to the restarted board";
+  ASSERT_GE(first_enabled, 0);
+  EXPECT_GT(first_enabled, enable_sent);  // never before the master's ENABLE
+  EXPECT_TRUE(logged("rejoin: CLEAR_FAULT to node 2 (SAFE)"));
+  const double rejoined = feed_until(sp, 300, "right arm rejoined: nodes 1, 2 ENABLED again "
+                                              "through the enable sequence");
+  ASSERT_GE(rejoined, 0);
+  // within two heartbeat periods (the first heartbeat after a restart carries a new counter and
+  // may be rejected as out of sequence) and three telemetry periods (CLEAR_FAULT, then ENABLE,
+  // each seen in the next TELEM_B)
+  EXPECT_LT(rejoined - t_on, 2 * 0.100 + 3 * 0.005 + 1e-9);
+  EXPECT_TRUE(master_->arm_usable(0));
+  EXPECT_FALSE(master_->lost(1));
+  // fed again: both boards ENABLED with the setpoint's stiffness, the watchdog not tripped
+  EXPECT_EQ(boards_[0].state, WB_STATE_ENABLED);
+  EXPECT_EQ(boards_[1].state, WB_STATE_ENABLED);
+  EXPECT_NEAR(master_->telemetry(1).k_qi, 60.0, 1.0 / 16);
+  EXPECT_NEAR(master_->telemetry(2).k_qi, 60.0, 1.0 / 16);
+}
+
+TEST_F(Rig, QuickRestartIsSeenByItsStateBeforeTheHeartbeatTimeout) {
+  master_->set_rejoin(true);
+  wb::JointSetpoint sp;
+  sp.k_qi = 60;
+  enable_and_feed(sp, 300);
+  (void)master_->take_events();
+  restart(3);  // a reset shorter than a tick: never missing, but DISABLED
+  const double lost = feed_until(sp, 300, "node 3 lost (it reports DISABLED: it restarted): its "
+                                          "arm is out until it rejoins through the enable sequence");
+  ASSERT_GE(lost, 0);
+  EXPECT_FALSE(master_->health(3).missing);
+  EXPECT_TRUE(logged("rejoin: ENABLE to node 3 (DISABLED)"));
+  EXPECT_TRUE(logged("left arm rejoined: nodes 3, 4 ENABLED again through the enable sequence"));
+  EXPECT_FALSE(logged("rejoin: CLEAR_FAULT to node 4 (SAFE)"));  // node 4 kept being fed
+  EXPECT_EQ(boards_[2].state, WB_STATE_ENABLED);
+  EXPECT_EQ(boards_[3].state, WB_STATE_ENABLED);
+  EXPECT_TRUE(master_->arm_usable(1));
+}
+
+TEST_F(Rig, WithoutRejoinARestartedBoardKeepsItsArmOut) {
+  wb::JointSetpoint sp;  // rejoin is off by default
+  sp.k_qi = 60;
+  enable_and_feed(sp, 300);
+  (void)master_->take_events();
+  feed_until(sp, 500, "", 1);
+  restart(1);
+  feed_until(sp, 1000, "");
+  EXPECT_TRUE(logged("node 1 lost (no heartbeat): its arm is out (rejoin off)"));
+  EXPECT_TRUE(logged("node 1 back"));
+  EXPECT_FALSE(master_->arm_usable(0));  // back, but not through the enable sequence
+  EXPECT_TRUE(master_->lost(1));
+  EXPECT_EQ(boards_[0].state, WB_STATE_DISABLED);
+  EXPECT_EQ(boards_[1].state, WB_STATE_SAFE);
+  EXPECT_TRUE(master_->arm_usable(1));
+  // an operator's explicit sequence still works: CLEAR_FAULT, then ENABLE, then it is fed
+  master_->clear_fault(2);
+  feed_until(sp, 20, "");
+  master_->enable(1);
+  master_->enable(2);
+  feed_until(sp, 20, "");
+  EXPECT_EQ(boards_[0].state, WB_STATE_ENABLED);
+  EXPECT_EQ(boards_[1].state, WB_STATE_ENABLED);
+  EXPECT_TRUE(logged("node 1 ENABLED again (an explicit ENABLE)"));
+  EXPECT_TRUE(master_->arm_usable(0));
 }
 
 }  // namespace
