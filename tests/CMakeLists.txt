@@ -116,7 +116,8 @@ foreach(suite protocol fwtools vcan trial)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
     add_test(NAME pytest_${suite}
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite}
-                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py)
     set_tests_properties(pytest_${suite} PROPERTIES
       ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
       TIMEOUT 900)
@@ -129,6 +130,13 @@ add_test(NAME pytest_spy COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURC
 set_tests_properties(pytest_spy PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR};WB_LCMTYPES_PYTHON=${CMAKE_BINARY_DIR}/lcmtypes/python"
   TIMEOUT 120)
+# The fault-injection trials (three of them in the QEMU guest): their own entry, beside the
+# other trial tests under ctest -j.
+add_test(NAME pytest_faults
+         COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py)
+set_tests_properties(pytest_faults PROPERTIES
+  ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+  TIMEOUT 1500)
 add_test(NAME pytest_physics
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
 set_tests_properties(pytest_physics PROPERTIES

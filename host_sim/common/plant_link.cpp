@@ -10,6 +10,26 @@ extern "C" {
 
 namespace wb {
 
+size_t PlantLink::index_of(int node) const {
+  const std::vector<int>& n = nodes();
+  for (size_t i = 0; i < n.size(); ++i)
+    if (n[i] == node) return i;
+  throw std::out_of_range("plant: no board of node " + std::to_string(node) + " on this plant");
+}
+
+void PlantLink::set_powered(int node, bool on) {
+  const size_t i = index_of(node);
+  off_.resize(nodes().size(), false);
+  if (off_[i] == !on) return;
+  off_[i] = !on;
+  on_power(i, on);
+}
+
+bool PlantLink::powered(int node) const {
+  const size_t i = index_of(node);
+  return i >= off_.size() || !off_[i];
+}
+
 BusPlant::BusPlant(wb_bus* plant, std::vector<int> nodes, double timeout_s)
     : plant_(plant), nodes_(std::move(nodes)), timeout_s_(timeout_s) {}
 
@@ -17,7 +37,17 @@ std::vector<JointCommand> BusPlant::exchange(uint32_t tick, const std::vector<Jo
   if (s.size() != nodes_.size()) throw std::invalid_argument("BusPlant: one sensor set per node");
   const wb_frame_type& sensor = frame_type("SENSOR");
   const wb_frame_type& actuator = frame_type("ACTUATOR");
+  off_.resize(nodes_.size(), false);
+  std::vector<JointCommand> out(nodes_.size());
+  std::vector<bool> got(nodes_.size(), false);
+  size_t n_got = 0;
   for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (off_[i]) {  // unpowered: no current, nothing to wait for
+      out[i].state = -1;
+      got[i] = true;
+      ++n_got;
+      continue;
+    }
     int32_t raw[WB_SENSOR_NSIG] = {s[i].motor_counts, s[i].link_counts,
                                    static_cast<int32_t>(tick & 255u)};
     wb_can_frame f;
@@ -27,9 +57,6 @@ std::vector<JointCommand> BusPlant::exchange(uint32_t tick, const std::vector<Jo
                                std::to_string(nodes_[i]));
     }
   }
-  std::vector<JointCommand> out(nodes_.size());
-  std::vector<bool> got(nodes_.size(), false);
-  size_t n_got = 0;
   auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s_);
   while (n_got < nodes_.size()) {
     auto left = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -102,12 +129,22 @@ std::vector<JointCommand> InprocBoards::exchange(uint32_t tick,
     wb_encode(sensor.desc, sensor.id_base + static_cast<uint32_t>(nodes_[i]), raw, &f);
     wb_bus_send(sim_ep_, &f);
   }
+  off_.resize(nodes_.size(), false);
   for (size_t i = 0; i < boards_.size(); ++i) {
+    if (off_[i]) {
+      drain(i);  // an unpowered board hears nothing
+      continue;
+    }
     (void)wb_board_service(boards_[i].get(), rb_[i], pb_[i]);
   }
   std::vector<JointCommand> out(nodes_.size());
   const wb_frame_type& actuator = frame_type("ACTUATOR");
   std::vector<bool> got(nodes_.size(), false);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (!off_[i]) continue;
+    out[i].state = -1;
+    got[i] = true;
+  }
   wb_can_frame f;
   while (wb_bus_recv(sim_ep_, &f, 0) == 1) {
     unsigned idx = 0;
@@ -129,6 +166,22 @@ std::vector<JointCommand> InprocBoards::exchange(uint32_t tick,
     }
   }
   return out;
+}
+
+void InprocBoards::drain(size_t i) {
+  wb_can_frame f;
+  while (wb_bus_recv(rb_[i], &f, 0) == 1) {
+  }
+  while (wb_bus_recv(pb_[i], &f, 0) == 1) {
+  }
+}
+
+void InprocBoards::on_power(size_t i, bool on) {
+  drain(i);
+  if (!on) return;
+  // a power cycle: the same configuration, a fresh board (BOOT, DISABLED on its first tick)
+  const wb_board_config cfg = boards_[i]->cfg;
+  wb_board_init(boards_[i].get(), &cfg);
 }
 
 wb_bus* InprocBoards::open_robot_endpoint(bool recv_own) {

@@ -49,6 +49,18 @@ class PlantLink {
   // One tick: sensors of nodes[i] in, commands out (same order as nodes()).
   virtual std::vector<JointCommand> exchange(uint32_t tick, const std::vector<JointSensors>& s) = 0;
   virtual const std::vector<int>& nodes() const = 0;
+  // A board's power ([faults] board_kill_s): an unpowered board gets no SENSOR frame and is
+  // not waited for; its motor gets no current (tau_m 0) and its state is reported as -1 (no
+  // ACTUATOR frame). Powered again, it is a fresh board: BusPlant waits for its process again
+  // (the supervisor restarts it first), InprocBoards boots it anew.
+  void set_powered(int node, bool on);
+  bool powered(int node) const;
+
+ protected:
+  // true: the board of nodes()[i] is off (sized on first use)
+  std::vector<bool> off_;
+  size_t index_of(int node) const;
+  virtual void on_power(size_t index, bool on) { (void)index, (void)on; }
 };
 
 // Sends SENSOR frames on `plant` and waits for every ACTUATOR frame (timeout_s per tick).
@@ -78,6 +90,8 @@ class InprocBoards : public PlantLink {
   const wb_board& board(int node) const;
 
  private:
+  void on_power(size_t index, bool on) override;
+  void drain(size_t index);
   std::vector<int> nodes_;
   std::unique_ptr<wb_inproc_bus> robot_, plant_;
   std::vector<std::unique_ptr<wb_board>> boards_;

@@ -10,43 +10,12 @@ import math
 import os
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import pytest
+from trial_helpers import ROOT, close, log_analysis, log_states, needs_build, run, short_paper
 
-ROOT = Path(__file__).resolve().parents[2]
-BIN = Path(os.environ.get("WB_BIN") or
-           Path(os.environ.get("WB_HOST_BUILD", ROOT / "build" / "host")) / "bin")
-PAPER = ROOT / "tools" / "scenarios" / "paper.toml"
-
-pytestmark = pytest.mark.skipif(not (BIN / "wb-sim").exists(),
-                                reason=f"no {BIN}/wb-sim: build the host side first (make)")
-
-
-def run(args: list[str], timeout: float = 1200) -> subprocess.CompletedProcess:
-    env = dict(os.environ, WB_BIN=str(BIN), MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "tools.trial.run"] + args, cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def short_paper(tmp: Path, arms: bool = True, duration: float = 1.2,
-                faults: dict | None = None, trial: dict | None = None) -> Path:
-    """The paper scenario cut to its first push (the one that makes it reach the wall), with
-    a [faults] table and [trial] keys when given."""
-    raw = tomllib.loads(PAPER.read_text())
-    raw["trial"].update(duration_s=duration, name="paper_short" if arms else "control_short")
-    raw["trial"].update(trial or {})
-    raw["push"] = raw["push"][:1]
-    raw.setdefault("arms", {})["enabled"] = arms
-    if faults:
-        raw["faults"] = faults
-    sys.path.insert(0, str(ROOT))
-    from tools.trial import config
-
-    p = tmp / ("paper_short.toml" if arms else "control_short.toml")
-    p.write_text(config.to_toml(config.expand(raw)))
-    return p
+pytestmark = needs_build
 
 
 @pytest.fixture(scope="module")
@@ -82,23 +51,6 @@ def test_paper_trial_reaches_the_wall_and_does_not_fall(inproc_trial):
         assert (out / f).stat().st_size > 0, f
 
 
-def _close(a, b, path=""):
-    """Recursive equality, floats within 1e-9 relative (the log stores doubles exactly; the
-    analysis recomputes norms and maxima the same way)."""
-    if isinstance(a, dict):
-        assert set(a) == set(b), path
-        for k in a:
-            _close(a[k], b[k], f"{path}.{k}")
-    elif isinstance(a, list):
-        assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b)):
-            _close(x, y, f"{path}[{i}]")
-    elif isinstance(a, float) or isinstance(b, float):
-        assert b == pytest.approx(a, rel=1e-9, abs=1e-12), path
-    else:
-        assert a == b, path
-
-
 COMPARED = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
             "final_pelvis_pitch_rad", "max_torso_pitch_rad", "final_torso_pitch_rad",
             "max_waist_flexion_rad", "max_waist_extension_rad", "peak_hand_force_N",
@@ -116,11 +68,11 @@ def test_analysis_of_the_log_reproduces_summary(inproc_trial):
     assert r.returncode == 0, r.stderr
     m = json.loads(r.stdout)
     for k in COMPARED:
-        _close(s[k], m[k], k)
+        close(s[k], m[k], k)
     o = s["optimization"]
     for k in ("method", "norm", "status", "feasible", "fallback", "q", "q_urdf", "k_qi", "k_q",
               "cost", "solve_time_us"):
-        _close(o[k], m["optimization"][k], f"optimization.{k}")
+        close(o[k], m["optimization"][k], f"optimization.{k}")
     assert m["log_integrity"]["gaps"] == {} and m["log_integrity"]["truncated"] is False
 
 
@@ -134,9 +86,9 @@ def test_vcan_trial_gives_the_same_summary(inproc_trial, tmp_path):
     v = json.loads((out / "summary.json").read_text())
     assert v["transport"] == "vcan" and s["transport"] == "inproc"
     for k in COMPARED:
-        _close(s[k], v[k], k)
+        close(s[k], v[k], k)
     for k in ("q", "q_urdf", "k_qi", "k_q", "cost", "status"):
-        _close(s["optimization"][k], v["optimization"][k], k)
+        close(s["optimization"][k], v["optimization"][k], k)
     # the robot bus as recorded by candump carries exactly the frames the master counted
     assert v["bus_load"]["source"].startswith("candump")
     assert v["bus_load"]["frames"] == s["bus_load"]["frames"]
@@ -182,102 +134,6 @@ def test_existing_trial_folder_is_not_overwritten(tmp_path):
 
 # ---- a component dies mid-trial ---------------------------------------------------------------
 
-def _log_analysis(out: Path) -> dict:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    r = subprocess.run([sys.executable, "-m", "tools.trial.analyze", str(out), "--json",
-                        "--no-gif", "--out", str(out / "reanalysis")], cwd=ROOT, env=env,
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout)
-
-
-def _log_states(out: Path) -> int:
-    return _log_analysis(out)["messages"]["WB_STATE"]
-
-
-def test_frame_loss_fault_is_injected_counted_and_reported(tmp_path):
-    """[faults] frame_loss = 0.05: the master's end of the robot bus loses 5% of the frames each
-    way; the summary counts them (lost / frames within the binomial spread of p), the report
-    names the fault, the log stays complete, the boards reject nothing that arrived (the rolling
-    counter accepts up to two lost frames in a row), no board goes missing, and the arms still
-    reach the wall with the contact detected within 20 ms of the first hand force."""
-    cfg = short_paper(tmp_path, faults={"frame_loss": 0.05, "frame_loss_seed": 3})
-    out = tmp_path / "trial"
-    r = run([str(cfg), "--out", str(out), "--transport", "inproc", "--no-gif"])
-    assert r.returncode == 0, r.stderr
-    s = json.loads((out / "summary.json").read_text())
-    loss = s["faults"]["frame_loss"]
-    assert loss["p"] == 0.05 and loss["seed"] == 3
-    for way in ("to_boards", "to_master"):
-        n, lost = loss[way]["frames"], loss[way]["lost"]
-        assert n > 500  # a 1.2 s trial: ~660 setpoint frames out, ~1,900 telemetry frames in
-        assert abs(lost / n - 0.05) <= 4 * math.sqrt(0.05 * 0.95 / n), (way, lost, n)
-    assert "fault: robot-bus frame loss | p = 0.05" in (out / "report.md").read_text()
-    assert s["fell"] is False
-    assert not any("missing" in e for e in s["master_events"]), s["master_events"]
-    a = _log_analysis(out)
-    assert a["log_integrity"]["gaps"] == {}
-    for arm in ("right", "left"):
-        reach = a["reach"][arm]
-        assert reach["first_force_s"] is not None
-        assert 0 <= reach["detection_delay_s"] <= 0.020, reach
-
-
-@pytest.mark.vcan
-def test_planner_killed_boards_reach_safe_on_their_watchdog(tmp_path):
-    """[faults] planner_kill_s = 0.6 over vcan: the planner process dies (SIGKILL) at the first
-    state at or after 0.6 s; the runner names the fault and the simulation runs on without it;
-    every board, receiving no setpoint, enters SAFE by its watchdog 100 ticks (0.1 s) after the
-    last setpoint it had, which the planner sent at most one setpoint period (10 ms) before it
-    died; the summary and the report list the fault."""
-    cfg = short_paper(tmp_path, faults={"planner_kill_s": 0.6})
-    out = tmp_path / "trial"
-    r = run([str(cfg), "--out", str(out), "--transport", "vcan"], timeout=1800)
-    assert r.returncode == 0, r.stderr[-3000:]
-    assert "fault injection: wb-planner died (killed by signal SIGKILL)" in r.stderr
-    s = json.loads((out / "summary.json").read_text())
-    assert s["faults"]["planner_kill"] == {"at_s": 0.6, "died": True}
-    assert "fault: planner killed | at t = 0.6 s" in (out / "report.md").read_text()
-    a = _log_analysis(out)
-    print("board SAFE [s]:", a["board_safe_s"])
-    for node, t in a["board_safe_s"].items():
-        assert t is not None, (node, a["board_safe_s"])
-        assert 0.6 + 0.1 - 0.012 <= t <= 0.6 + 0.1 + 0.004, (node, t)
-
-
-@pytest.mark.vcan
-def test_plant_stall_boards_reach_safe_on_their_backstop(tmp_path):
-    """[faults] plant_stall_s = 0.6 over vcan: the simulation stops ticking for 2 s of wall time
-    with the boards' backstop at 0.5 s (trial.board_stall_ms); each board enters SAFE on it and
-    says why; when the plant goes on, every board reports SAFE from the first tick after the
-    stall (sim time 0.6 s, nothing moved in between); the summary and the report list it."""
-    cfg = short_paper(tmp_path, faults={"plant_stall_s": 0.6, "plant_stall_for_s": 2.0},
-                      trial={"board_stall_ms": 500})
-    out = tmp_path / "trial"
-    r = run([str(cfg), "--out", str(out), "--transport", "vcan"], timeout=1800)
-    assert r.returncode == 0, r.stderr[-3000:]
-    s = json.loads((out / "summary.json").read_text())
-    stall = s["faults"]["plant_stall"]
-    assert (stall["at_s"], stall["for_s"], stall["board_stall_ms"]) == (0.6, 2.0, 500)
-    said = stall["boards_said"]  # each board's backstop, ENABLED -> SAFE, once, on the stall
-    assert len(said) == 4 and all("after tick 600;" in l for l in said), said
-    assert sorted(l.split(":")[0] for l in said) == [f"armjoint-board node {n}" for n in (1, 2, 3, 4)]
-    assert "fault: plant stalled | at t = 0.6 s" in (out / "report.md").read_text()
-    a = _log_analysis(out)
-    print("board SAFE [s]:", a["board_safe_s"])
-    for node, t in a["board_safe_s"].items():
-        assert t is not None and 0.6 <= t <= 0.6 + 0.004, (node, t)
-
-
-def test_planner_kill_is_refused_in_process(tmp_path):
-    cfg = short_paper(tmp_path, faults={"planner_kill_s": 0.6})
-    out = tmp_path / "trial"
-    r = run([str(cfg), "--out", str(out), "--transport", "inproc"])
-    assert r.returncode == 2
-    assert "faults.planner_kill_s needs --transport vcan" in r.stderr
-    assert not out.exists()
-
-
 def test_killed_simulation_is_named_and_its_log_complete(tmp_path):
     """In-process, wb-sim writes the log itself, one flushed event per message: killed with
     SIGKILL mid-trial, it is named, and its log holds every message up to the kill, without
@@ -293,7 +149,7 @@ def test_killed_simulation_is_named_and_its_log_complete(tmp_path):
     assert all(v != "still running" for v in stopped.values()), stopped  # no orphan
     s = json.loads((out / "summary.json").read_text())
     assert "wb-sim" in s["error"]
-    a = _log_analysis(out)
+    a = log_analysis(out)
     assert a["messages"]["WB_STATE"] > 10  # what was logged before the crash is analysable
     assert a["log_integrity"]["gaps"] == {} and a["log_integrity"]["truncated"] is False
     # the state and the planner's status answer every state (1:1, at most one in flight)
@@ -313,4 +169,4 @@ def test_killed_board_process_is_named_and_log_kept(tmp_path):
     assert set(stopped) >= {"lcm-logger", "candump", "wb-planner", "wb-sim",
                             *(f"board node {n} (armjoint-board)" for n in (1, 2, 3, 4))}
     assert all(v != "still running" for v in stopped.values()), stopped
-    assert _log_states(out) > 10
+    assert log_states(out) > 10

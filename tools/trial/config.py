@@ -121,6 +121,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "arms": {
         "enabled": F("bool", True, "false: stabilizer-only control, arms stay down"),
+        "rejoin": F("bool", True, "a board that restarts rejoins through the enable sequence "
+                    "(the master sends CLEAR_FAULT to its arm's SAFE boards, then ENABLE); "
+                    "false: its arm stays out for the rest of the trial"),
     },
     "faults": {
         "frame_loss": F("float", 0.0, "fault injection: probability that one robot-bus frame is "
@@ -131,6 +134,15 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "planner_kill_s": F("float", -1.0, "fault injection (vcan): the planner process dies "
                             "(SIGKILL) at this sim time and the trial runs on without it; -1 = "
                             "never", -1.0, 120.0),
+        "board_kill_node": F("int", 0, "fault injection: the joint board (node 1..4) that "
+                             "loses power at board_kill_s (vcan: its process is SIGKILLed) and "
+                             "gets it back at board_restart_s (vcan: a new process); 0 = none",
+                             0, 4),
+        "board_kill_s": F("float", -1.0, "the sim time board_kill_node loses power; -1 = never",
+                          -1.0, 120.0),
+        "board_restart_s": F("float", -1.0, "the sim time it is powered again (a fresh board: "
+                             "it boots DISABLED and rejoins only through the enable sequence, "
+                             "arms.rejoin); -1 = it stays off", -1.0, 120.0),
         "plant_stall_s": F("float", -1.0, "fault injection (vcan): at this sim time the "
                            "simulation stalls (no SENSOR frame, no tick) for plant_stall_for_s "
                            "wall seconds, then goes on; -1 = never", -1.0, 120.0),
@@ -240,7 +252,7 @@ def expand(raw: dict) -> dict:
         raise ConfigError(f"trial.stop_after_fall_s: {out['trial']['stop_after_fall_s']} is "
                           "negative; expected a time >= 0, or -1 to always run the whole "
                           "duration")
-    for key in ("planner_kill_s", "plant_stall_s"):
+    for key in ("planner_kill_s", "plant_stall_s", "board_kill_s", "board_restart_s"):
         at = out["faults"][key]
         if -1.0 < at < 0.0:  # only -1 means "never"
             raise ConfigError(f"faults.{key}: {at} is negative; expected a time >= 0, or -1 "
@@ -248,6 +260,14 @@ def expand(raw: dict) -> dict:
         if at >= out["trial"]["duration_s"]:
             raise ConfigError(f"faults.{key}: {at} is after the end of the trial "
                               f"(trial.duration_s = {out['trial']['duration_s']})")
+    f = out["faults"]
+    if (f["board_kill_node"] == 0) != (f["board_kill_s"] < 0):
+        raise ConfigError("faults.board_kill_node and faults.board_kill_s go together: a node "
+                          "1..4 and a time >= 0, or 0 and -1 for no board fault (got node "
+                          f"{f['board_kill_node']}, time {f['board_kill_s']})")
+    if f["board_restart_s"] >= 0 and not f["board_restart_s"] > f["board_kill_s"] >= 0:
+        raise ConfigError(f"faults.board_restart_s: {f['board_restart_s']} must be after "
+                          f"faults.board_kill_s ({f['board_kill_s']}), or -1 for no restart")
     if out["stiffness"]["k_qi_min"] >= out["stiffness"]["k_qi_max"]:
         raise ConfigError("stiffness.k_qi_min: must be below stiffness.k_qi_max "
                           f"({out['stiffness']['k_qi_max']})")

@@ -19,7 +19,7 @@ KEYS = ("fell", "fall_time_s", "fall_reason", "theta_th_rad", "max_lean_rad", "t
         "final_torso_pitch_rad", "max_waist_flexion_rad",
         "max_waist_extension_rad", "peak_hand_force_N",
         "peak_hand_wall_force_N", "physics", "optimization", "final_plan", "alpha_range",
-        "rejected_frames", "board_safe_s", "decode_errors", "duration_s", "messages",
+        "rejected_frames", "board_safe_s", "board_power", "decode_errors", "duration_s", "messages",
         "log_integrity")
 
 
@@ -115,6 +115,23 @@ def board_safe(tr: Trial) -> dict:
         safe = safe[safe > enabled[0]] if len(enabled) else safe[:0]
         out[str(k + 1)] = float(tr.t[safe[0]]) if len(safe) else None
     return out
+
+
+def board_power(tr: Trial) -> dict | None:
+    """[faults] board_kill: which board lost power and when (the simulation's events), when it
+    got it back, and when it reported ENABLED again after that (its ACTUATOR frames' state in
+    the state messages; None: it never did); None without the fault."""
+    off = tr.first_event("board_power_off", sim=True)
+    if off is None:
+        return None
+    node = int(off.detail.split()[1])  # "board N loses power"
+    on = tr.first_event("board_power_on", sim=True)
+    again = None
+    if on is not None and len(tr.t):
+        col = tr.board_state[:, node - 1]
+        idx = np.flatnonzero((col == 2) & (tr.t >= on.utime / 1e6))
+        again = float(tr.t[idx[0]]) if len(idx) else None
+    return {"node": node, "off_s": _time(off), "on_s": _time(on), "enabled_again_s": again}
 
 
 def physics(tr: Trial) -> dict:
@@ -261,6 +278,7 @@ def compute(tr: Trial) -> dict:
         "rejected_frames": ({str(i + 1): v for i, v in enumerate(last.board_rejected)}
                             if last else None),
         "board_safe_s": board_safe(tr),
+        "board_power": board_power(tr),
         "decode_errors": last.decode_errors if last else None,
         "duration_s": float(tr.t[-1]) if n else None,
         "messages": dict(log.counts),

@@ -102,6 +102,10 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
         rows.append((f"alpha range in contact, {name}", m["alpha_range"][name]))
     rows += [("frames rejected by board 1..4", m["rejected_frames"]),
              ("board SAFE after ENABLED, node 1..4 [s]", m["board_safe_s"]),
+             ("board power off / on / ENABLED again (fault) [s]",
+              None if m["board_power"] is None else
+              f"node {m['board_power']['node']}: {_fmt(m['board_power']['off_s'])} / "
+              f"{_fmt(m['board_power']['on_s'])} / {_fmt(m['board_power']['enabled_again_s'])}"),
              ("master decode errors", m["decode_errors"]),
              ("duration [s]", m["duration_s"])]
     out = ["## Metrics", "", "| metric | value |", "|---|---|"]

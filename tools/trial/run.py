@@ -94,6 +94,8 @@ def make_summary(cfg: dict, transport: str, parts: dict, out: Path) -> dict:
         faults["planner_kill"] = parts["planner_kill"]
     if parts.get("plant_stall"):
         faults["plant_stall"] = parts["plant_stall"]
+    if parts.get("board_kill"):
+        faults["board_kill"] = parts["board_kill"]
     s["faults"] = faults or None
     s["realtime_factor"] = parts.get("realtime_factor")
     s["error"] = None
@@ -130,6 +132,12 @@ def run_section(s: dict) -> str:
         lines.append(f"| fault: planner killed | at t = {kill['at_s']:g} s "
                      f"({'it died; the trial ran on without it' if kill['died'] else 'it did not die'}"
                      "; the boards' SAFE times are in the metrics) |")
+    bk = faults.get("board_kill")
+    if bk:
+        lines.append(f"| fault: board {bk['node']} lost power | at t = {bk['off_s']:g} s, "
+                     + (f"powered again at t = {bk['on_s']:g} s" if bk["on_s"] >= 0
+                        else "not powered again") + f" ({bk['how']}); its rejoin is in the "
+                     "master events, the times in the metrics |")
     for e in s.get("master_events") or []:
         lines.append(f"| CAN master event | {e} |")
     return "\n".join(lines) + "\n"

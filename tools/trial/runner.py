@@ -99,7 +99,17 @@ def planner_args(cfg: dict) -> list[str]:
             "--lean-source", tr["lean_source"],
             "--predict", "on" if cfg["reach"]["predict"] else "off",
             "--replan-period", repr(cfg["reach"]["replan_period_s"]),
-            "--approach-clear", "on" if cfg["reach"]["approach_clear"] else "off"]
+            "--approach-clear", "on" if cfg["reach"]["approach_clear"] else "off",
+            "--rejoin", "on" if cfg["arms"]["rejoin"] else "off"]
+
+
+def board_kill_args(cfg: dict) -> list[str]:
+    """[faults] board_kill_* for wb-sim: the board's power (both transports)."""
+    f = cfg["faults"]
+    if f["board_kill_node"] == 0:
+        return []
+    return ["--board-kill", f"{f['board_kill_node']},{f['board_kill_s']!r},"
+                            f"{f['board_restart_s']!r}"]
 
 
 SIM_SUMMARY = "wb-sim-summary.json"
@@ -110,7 +120,7 @@ def sim_command(cfg: dict, transport: str, url: str, out: Path) -> list[str]:
     """The wb-sim command line of a trial (run_inside runs it, check_config checks it)."""
     a = [str(bin_dir() / "wb-sim"), "--lcm-url", url, "--config-text", str(out / "config.toml"),
          "--summary", str(out / "logs" / SIM_SUMMARY), "--max-speed", repr(cfg["sim"]["max_speed"])]
-    a += sim_args(cfg)
+    a += sim_args(cfg) + board_kill_args(cfg)
     if transport == "inproc":
         # One process makes every message: it writes the log itself (--log, LCM's event-log
         # API), lossless however loaded the machine, and still publishes on `url` for live
@@ -170,7 +180,8 @@ OPTION_FIELDS = {
     "--approach-clear": "reach.approach_clear",
     "--frame-loss": "faults.frame_loss", "--frame-loss-seed": "faults.frame_loss_seed",
     "--exit-at": "faults.planner_kill_s", "--stall-at": "faults.plant_stall_s",
-    "--stall-for": "faults.plant_stall_for_s",
+    "--stall-for": "faults.plant_stall_for_s", "--board-kill": "faults.board_kill_node",
+    "--rejoin": "arms.rejoin",
 }
 
 
@@ -344,7 +355,6 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
     if inject_kill:
         kill_name, _, t = inject_kill.rpartition("@")
         kill_after = float(t)
-    b = bin_dir()
     url = lcm_url(free_port())
     sup = Supervisor()
     logs = out / "logs"
@@ -371,12 +381,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
             sup.check_alive()
             sup.start(Component("candump", ["candump", "-L", "vcan0"], logs / "candump.log",
                                 stdout=out / CANDUMP_NAME))
-            board = "armjoint-board" + ("-fixed" if cfg["trial"]["backend"] == "fixed" else "")
-            boards = [sup.start(Component(f"board node {n} ({board})",
-                                          [str(b / board), "--node", str(n), "--bus", "vcan0",
-                                           "--plant", "vcan1", "--stats", str(logs / f"board{n}.json"),
-                                           "--stall-ms", str(cfg["trial"]["board_stall_ms"])],
-                                          logs / f"board{n}.log")) for n in (1, 2, 3, 4)]
+            boards = [sup.start(board_component(cfg, n, logs)) for n in (1, 2, 3, 4)]
             _wait_for(lambda: all(c.log.stat().st_size > 0 or not c.alive() for c in boards), 30,
                       "the board processes did not come up within 30 s")
             sup.check_alive()
@@ -390,7 +395,11 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         kill_armed_at = None
         planner_kill = cfg["faults"]["planner_kill_s"] if transport != "inproc" else -1.0
         planner_lost = False
+        # [faults] board_kill (vcan): wb-sim says when the board's power goes and comes back
+        power = BoardPower(cfg, logs, simc, progress) if transport != "inproc" else None
         while simc.alive():
+            if power is not None:
+                power.follow(sup)
             if planner_kill >= 0 and not planner_lost and not planner.alive():
                 # [faults] planner_kill_s: the planner died as configured (--exit-at); tell
                 # the simulation to run on without it (SIGUSR1) and let the boards' watchdog act
@@ -407,7 +416,8 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                 os.killpg(victim.proc.pid, signal.SIGKILL)
                 victim.proc.wait()
                 kill_name, kill_armed_at = None, None
-            sup.check_alive(skip=(simc, planner) if planner_lost else (simc,))
+            sup.check_alive(skip=(simc,) + ((planner,) if planner_lost else ())
+                            + (power.dead() if power is not None else ()))
             if time.monotonic() - t0 > sim_timeout_s:
                 raise TrialError(f"wb-sim did not finish within {sim_timeout_s} s")
             if time.monotonic() - last > 5:
@@ -451,10 +461,91 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                                    "boards_said": [l.strip() for n in (1, 2, 3, 4)
                                                    for l in _lines(logs / f"board{n}.log")
                                                    if "plant stalled" in l and "-> SAFE" in l]}
+    if cfg["faults"]["board_kill_node"]:
+        f = cfg["faults"]
+        sim_part["board_kill"] = {"node": f["board_kill_node"], "off_s": f["board_kill_s"],
+                                  "on_s": f["board_restart_s"],
+                                  "how": power.said() if power is not None else
+                                  "in-process power cycle (a fresh board)"}
     if transport != "inproc" and cfg["faults"]["planner_kill_s"] >= 0:
         sim_part["planner_kill"] = {"at_s": cfg["faults"]["planner_kill_s"],
                                     "died": planner_lost}
     return sim_part
+
+
+def board_component(cfg: dict, n: int, logs: Path, restart: int = 0) -> Component:
+    """The armjoint-board process of node n (vcan); restart k > 0: its k-th new process after
+    a [faults] board kill (its own log and stats file, the first run's are kept)."""
+    board = "armjoint-board" + ("-fixed" if cfg["trial"]["backend"] == "fixed" else "")
+    tag = f"-restart{restart}" if restart else ""
+    return Component(f"board node {n} ({board}{', restarted' if restart else ''})",
+                     [str(bin_dir() / board), "--node", str(n), "--bus", "vcan0", "--plant", "vcan1",
+                      "--stats", str(logs / f"board{n}{tag}.json"),
+                      "--stall-ms", str(cfg["trial"]["board_stall_ms"])],
+                     logs / f"board{n}{tag}.log")
+
+
+class BoardPower:
+    """[faults] board_kill over vcan: follows wb-sim's log; on its "power off" line SIGKILLs the
+    board's process (the simulation has already stopped its SENSOR frames and motor current, so
+    the kill's wall-clock moment changes nothing simulated), on its "power on" line starts a
+    new process for the node and, once it is up (its first log line: its sockets are open),
+    sends SIGUSR2 so that wb-sim powers it on the next tick."""
+
+    def __init__(self, cfg: dict, logs: Path, simc: Component, progress):
+        self.cfg, self.logs, self.simc, self.progress = cfg, logs, simc, progress
+        self.node = cfg["faults"]["board_kill_node"]
+        self.pos, self.rest = 0, ""
+        self.killed: list[Component] = []
+        self.events: list[str] = []
+
+    def _new_lines(self) -> list[str]:
+        try:
+            with open(self.simc.log, "rb") as f:
+                f.seek(self.pos)
+                data = f.read()
+        except OSError:
+            return []
+        self.pos += len(data)
+        text = self.rest + data.decode(errors="replace")
+        lines = text.split("\n")
+        self.rest = lines.pop()  # an unfinished line waits for its end
+        return lines
+
+    def follow(self, sup: Supervisor) -> None:
+        if not self.node:
+            return
+        prefix = f"wb-sim: fault injection: board {self.node} power "
+        for line in self._new_lines():
+            if not line.startswith(prefix):
+                continue
+            if line.startswith(prefix + "off"):
+                victim = next(c for c in reversed(sup.components)
+                              if c.name.startswith(f"board node {self.node} ") and c.alive())
+                self.progress(f"fault injection: board {self.node} loses power: SIGKILL "
+                              f"{victim.name}")
+                os.killpg(victim.proc.pid, signal.SIGKILL)
+                victim.proc.wait()
+                self.killed.append(victim)
+                self.events.append(f"process killed ({victim.describe_exit()})")
+            elif line.startswith(prefix + "on"):
+                c = sup.start(board_component(self.cfg, self.node, self.logs,
+                                              restart=len(self.killed)))
+                _wait_for(lambda: c.log.stat().st_size > 0 or not c.alive(), 30,
+                          f"{c.name} did not come up within 30 s")
+                if not c.alive():
+                    raise TrialError(f"{c.name} stopped as it started ({c.describe_exit()}):\n"
+                                     f"{c.tail()}")
+                self.progress(f"fault injection: board {self.node} powered again: {c.name} "
+                              "is up")
+                self.events.append(f"new process started ({c.log.name})")
+                os.kill(self.simc.proc.pid, signal.SIGUSR2)
+
+    def dead(self) -> tuple:
+        return tuple(self.killed)
+
+    def said(self) -> str:
+        return "; ".join(self.events) if self.events else "no power event reached"
 
 
 def _lines(path: Path) -> list[str]:

@@ -52,6 +52,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, wb_bus* robot, lcm::LCM* 
       status_(std::make_unique<wallbrace::planner_status_t>()) {
   if (!(cfg.setpoint_period > 0) || !(cfg.alpha_period > 0) || cfg.alpha_period > 0.005)
     throw std::invalid_argument("planner: setpoint period > 0 and alpha period in (0, 5 ms]");
+  master_.set_rejoin(cfg.rejoin);
   *status_ = {};
   status_->state_seq = -1;
   status_->theta_th = planner_.threshold();
@@ -390,6 +391,13 @@ void add_planner_options(CLI::App& app, PlannerNodeConfig* cfg) {
   add_number(app, "--replan-period", &a.replan_period,
              "re-plan while reaching this often, 0 = once at the trigger [s]")
       ->check(number_in(0, 0.1))
+      ->group(g);
+  app.add_option_function<std::string>(
+         "--rejoin", [cfg](const std::string& v) { cfg->rejoin = v == "on"; },
+         "a board that restarts rejoins through the enable sequence (CLEAR_FAULT its arm's SAFE "
+         "boards, ENABLE its DISABLED ones); off: its arm stays out")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->default_str(cfg->rejoin ? "on" : "off")
       ->group(g);
   app.add_option_function<std::string>(
          "--approach-clear", [&a](const std::string& v) { a.approach_clear = v == "on"; },

@@ -89,6 +89,40 @@ wb::sim::PushConfig parse_push(const std::string& text) {
 volatile sig_atomic_t g_planner_lost = 0;
 void on_planner_lost(int) { g_planner_lost = 1; }
 
+// SIGUSR2 from the supervisor (a vcan [faults] board_kill_s trial with a restart): the board's
+// new process is up and listening, so its power may come back (the next SENSOR frame reaches it).
+volatile sig_atomic_t g_board_ready = 0;
+void on_board_ready(int) { g_board_ready = 1; }
+
+// [faults] board_kill_s: one board loses power at `off` (sim time) and, when on >= 0, gets it
+// back at `on`. Over vcan the supervisor kills the board's process when wb-sim says so and
+// starts a new one when wb-sim asks (the lines on stderr below; SIGUSR2 when it is up).
+struct BoardKill {
+    int node = 0;  // 0: none
+    double off = -1, on = -1;
+};
+
+BoardKill parse_board_kill(const std::string& text) {
+    std::vector<double> v;
+    std::string why;
+    if (!wb::trial::parse_number_list(text, &v, &why))
+        bad_usage("--board-kill: " + why + " (expected NODE,T_OFF[,T_ON])");
+    if (v.size() != 2 && v.size() != 3)
+        bad_usage("--board-kill: expected NODE,T_OFF[,T_ON], got '" + text + "'");
+    BoardKill k;
+    if (!(v[0] >= 1 && v[0] <= 4 && v[0] == std::floor(v[0])))
+        bad_usage("--board-kill: node " + wb::trial::number_text(v[0]) + " is not 1..4");
+    k.node = static_cast<int>(v[0]);
+    k.off = v[1];
+    k.on = v.size() == 3 ? v[2] : -1;
+    if (!(k.off >= 0))
+        bad_usage("--board-kill: T_OFF " + wb::trial::number_text(k.off) + " must be >= 0");
+    if (!(k.on == -1 || k.on > k.off))
+        bad_usage("--board-kill: T_ON " + wb::trial::number_text(k.on) +
+                  " must be after T_OFF, or -1 (no restart)");
+    return k;
+}
+
 // A wb-planner process: after each state message, wait for the WB_PLANNER status answering it.
 class ExternalPlanner {
 public:
@@ -254,6 +288,14 @@ int main(int argc, char** argv) {
     wb::trial::add_number(app, "--stall-for", &stall_for, "the stall's wall duration [s]")
         ->check(wb::trial::number_in(0.0, 3600.0))
         ->group("Fault injection");
+    std::string board_kill_text;
+    app.add_option("--board-kill", board_kill_text,
+                   "fault injection: board NODE loses power at sim time T_OFF (no SENSOR frame, "
+                   "no motor current) and gets it back at T_ON (a fresh board; -1 or none: "
+                   "never). vcan: its process is killed and restarted by the supervisor, which "
+                   "sends SIGUSR2 when the new one is up")
+        ->type_name("NODE,T_OFF[,T_ON]")
+        ->group("Fault injection");
     app.add_option("--lcm-url", lcm_url,
                    "publish WB_STATE/WB_PUSH/WB_CONFIG/WB_SIM_EVENT (and, with the internal "
                    "planner, its channels) to URL (default: off)")->group(output);
@@ -288,6 +330,8 @@ int main(int argc, char** argv) {
     if (stall_at >= 0 && transport != "vcan")
         bad_usage("--stall-at: in-process the boards stop with the plant (no wall clock): "
                   "the stall needs --transport vcan");
+    const BoardKill board_kill =
+        board_kill_text.empty() ? BoardKill{} : parse_board_kill(board_kill_text);
     if (planner_mode == "external" && frame_loss.p > 0)
         bad_usage("--frame-loss: the planner process holds the robot bus with --planner "
                   "external: give --frame-loss to wb-planner");
@@ -419,6 +463,8 @@ int main(int argc, char** argv) {
         }
         int64_t sim_event_seq = 0;
         if (external) signal(SIGUSR1, on_planner_lost);
+        if (board_kill.node && transport == "vcan") signal(SIGUSR2, on_board_ready);
+        bool board_off_done = false, board_on_done = false;
         bool planner_lost_published = false;
         if (external) external->wait_up();
         if (pub) {
@@ -448,6 +494,41 @@ int main(int argc, char** argv) {
                                       wb::trial::number_text(stall_for) + " s");
                     std::this_thread::sleep_for(std::chrono::duration<double>(stall_for));
                     stall_at = -1;
+                }
+                if (board_kill.node && !board_off_done && sim.time() + 1e-9 >= board_kill.off) {
+                    // the supervisor kills the process on this line (tools/trial/runner.py)
+                    std::fprintf(stderr, "wb-sim: fault injection: board %d power off at t = "
+                                 "%.3f s\n", board_kill.node, sim.time());
+                    plant->set_powered(board_kill.node, false);
+                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
+                                      "board_power_off", "board " +
+                                      std::to_string(board_kill.node) + " loses power");
+                    board_off_done = true;
+                }
+                if (board_kill.node && board_kill.on >= 0 && !board_on_done &&
+                    sim.time() + 1e-9 >= board_kill.on) {
+                    if (transport == "vcan") {
+                        // the supervisor starts the new process on this line, SIGUSR2 when up
+                        std::fprintf(stderr, "wb-sim: fault injection: board %d power on at t = "
+                                     "%.3f s: waiting for its new process (SIGUSR2)\n",
+                                     board_kill.node, sim.time());
+                        const auto w0 = std::chrono::steady_clock::now();
+                        while (!g_board_ready) {
+                            if (std::chrono::steady_clock::now() - w0 > std::chrono::seconds(120))
+                                throw std::runtime_error(
+                                    "board " + std::to_string(board_kill.node) +
+                                    "'s new process did not come up within 120 s (no SIGUSR2)");
+                            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+                        }
+                    } else {
+                        std::fprintf(stderr, "wb-sim: fault injection: board %d power on at t = "
+                                     "%.3f s\n", board_kill.node, sim.time());
+                    }
+                    plant->set_powered(board_kill.node, true);
+                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
+                                      "board_power_on", "board " +
+                                      std::to_string(board_kill.node) + " powered again");
+                    board_on_done = true;
                 }
                 if (external && external->lost() && !planner_lost_published) {
                     std::fprintf(stderr, "wb-sim: at t = %.3f s: the planner process is gone "

@@ -55,6 +55,9 @@ struct PlannerNodeConfig {
     double enable_time = 0.02;      // [s] ENABLE broadcast (the boards have booted)
     double setpoint_period = 0.01;  // [s] setpoint refresh (board watchdog: 0.1 s)
     double alpha_period = 0.004;    // [s] 250 Hz (issue: >= 200 Hz)
+    // a board that restarts rejoins through the enable sequence (CanMaster::set_rejoin): an
+    // arm is worth more to a falling robot than a latched SAFE (the sequence never clears FAULT)
+    bool rejoin = true;
     PlannerChannels channels;
 };
 
