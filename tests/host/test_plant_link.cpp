@@ -1,11 +1,17 @@
 // test_plant_link.cpp - the simulation's lockstep link to the boards: four in-process boards
-// closed around SEA plants track their setpoints; a missing board is named in the error.
+// closed around SEA plants track their setpoints; a missing board is named in the error; a
+// board without power gets no SENSOR frame and gives no current, and powered again is a fresh
+// board.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "can_master.hpp"
 #include "plant_link.hpp"
+
+extern "C" {
+#include "wb_can_gen.h"
+}
 
 namespace {
 
@@ -78,6 +84,70 @@ TEST(PlantLink, SilentBoardIsNamed) {
   } catch (...) {
     FAIL() << "three present boards must answer";
   }
+}
+
+TEST(PlantLink, UnpoweredBoardGivesNoCurrentAndBootsAfresh) {
+  wb::InprocBoards boards({1, 2, 3, 4});
+  wb::CanMaster master(boards.open_robot_endpoint(), {1, 2, 3, 4});
+  std::vector<wb::JointSensors> s(4, {counts(0.1, 1638400.0), 0});  // a spring deflection
+  wb::JointSetpoint sp;
+  sp.k_qi = 120;
+  uint32_t t = 0;
+  auto run = [&](int ticks) {
+    std::vector<wb::JointCommand> cmd;
+    for (int k = 0; k < ticks; ++k, ++t) {
+      if (t == 5) master.enable();
+      if (t > 5 && t % 10 == 0)
+        for (int n = 1; n <= 4; ++n) master.send_setpoint(n, sp);
+      cmd = boards.exchange(t, s);
+      master.poll(t * 1e-3);
+    }
+    return cmd;
+  };
+  auto cmd = run(100);
+  ASSERT_EQ(boards.board(2).state, WB_STATE_ENABLED);
+  ASSERT_GT(std::fabs(cmd[1].tau_m), 1.0);  // holding q_d = 0 against the deflection
+  const uint32_t ticks_before = boards.board(2).tick;
+  boards.set_powered(2, false);
+  EXPECT_FALSE(boards.powered(2));
+  cmd = run(50);
+  EXPECT_EQ(cmd[1].tau_m, 0.0);  // no current
+  EXPECT_EQ(cmd[1].state, -1);   // no ACTUATOR frame
+  EXPECT_EQ(boards.board(2).tick, ticks_before);  // no tick reached it
+  EXPECT_EQ(cmd[0].state, WB_STATE_ENABLED);      // the others go on
+  boards.set_powered(2, true);
+  cmd = run(1);
+  EXPECT_EQ(cmd[1].state, WB_STATE_DISABLED);  // a fresh board: it boots, and stays DISABLED
+  EXPECT_EQ(cmd[1].tau_m, 0.0);
+  EXPECT_EQ(boards.board(2).tick, 1u);
+  cmd = run(200);  // setpoints keep coming, but no ENABLE: it never enables itself
+  EXPECT_EQ(cmd[1].state, WB_STATE_DISABLED);
+  EXPECT_THROW(boards.set_powered(7, false), std::out_of_range);
+}
+
+TEST(PlantLink, BusPlantSendsNoSensorFrameToAnUnpoweredBoard) {
+  wb_inproc_bus bus;
+  wb_inproc_init(&bus);
+  wb_bus* sim = wb_inproc_open(&bus, 0);
+  wb_bus* probe = wb_inproc_open(&bus, 0);  // sees what the plant sends
+  wb::BusPlant plant(sim, {1, 2}, 0.05);
+  plant.set_powered(1, false);
+  plant.set_powered(2, false);
+  std::vector<wb::JointSensors> s(2);
+  const std::vector<wb::JointCommand> cmd = plant.exchange(0, s);  // waits for nobody
+  EXPECT_EQ(cmd[0].state, -1);
+  EXPECT_EQ(cmd[1].tau_m, 0.0);
+  wb_can_frame f;
+  EXPECT_EQ(wb_bus_recv(probe, &f, 0), 0);
+  plant.set_powered(2, true);  // powered again: it is waited for, and named when silent
+  try {
+    plant.exchange(1, s);
+    FAIL() << "no error for the silent powered board";
+  } catch (const wb::BoardSilent& e) {
+    EXPECT_EQ(e.node(), 2);
+  }
+  ASSERT_EQ(wb_bus_recv(probe, &f, 0), 1);
+  EXPECT_EQ(f.id, WB_SENSOR_ID_BASE + 2u);
 }
 
 }  // namespace
