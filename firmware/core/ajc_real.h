@@ -50,9 +50,29 @@ static inline ajc_real ajc_sat64(int64_t v)
     }
     return (ajc_real)v;
 }
-static inline ajc_real ajc_add(ajc_real a, ajc_real b) { return ajc_sat64((int64_t)a + b); }
-static inline ajc_real ajc_sub(ajc_real a, ajc_real b) { return ajc_sat64((int64_t)a - b); }
-static inline ajc_real ajc_neg(ajc_real a) { return ajc_sat64(-(int64_t)a); }
+/* Sum and difference: the same results as ajc_sat64 of the 64-bit sum, in 32-bit arithmetic
+ * with the overflow flag (a 32-bit add and a branch on the M3, instead of a 64-bit add and two
+ * 64-bit compares: the control step does about twenty of them). An overflow can only go the
+ * way of a's sign (a + b beyond INT32_MAX needs a > 0; a - b beyond it needs a >= 0), and the
+ * one in-range result outside the symmetric range, INT32_MIN, becomes AJC_REAL_MIN.
+ * tests/unit/test_core.c compares them with the 64-bit definition. */
+static inline ajc_real ajc_add(ajc_real a, ajc_real b)
+{
+    int32_t r;
+    if (__builtin_add_overflow(a, b, &r)) {
+        return a > 0 ? AJC_REAL_MAX : AJC_REAL_MIN;
+    }
+    return r == INT32_MIN ? AJC_REAL_MIN : r;
+}
+static inline ajc_real ajc_sub(ajc_real a, ajc_real b)
+{
+    int32_t r;
+    if (__builtin_sub_overflow(a, b, &r)) {
+        return a >= 0 ? AJC_REAL_MAX : AJC_REAL_MIN;
+    }
+    return r == INT32_MIN ? AJC_REAL_MIN : r;
+}
+static inline ajc_real ajc_neg(ajc_real a) { return a == INT32_MIN ? AJC_REAL_MAX : -a; }
 /* Product with round-half-up: (a*b + 2^15) >> 16, arithmetic shift on the 64-bit product. */
 static inline ajc_real ajc_mul(ajc_real a, ajc_real b)
 {

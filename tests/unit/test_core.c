@@ -458,6 +458,41 @@ static void test_nan_setpoint_is_harmless(void)
 #endif
 }
 
+#if defined(AJC_BACKEND_FIXED)
+/* ajc_add/ajc_sub/ajc_neg in 32-bit arithmetic give exactly ajc_sat64 of the 64-bit result:
+ * on every pair of edge values (the range's ends, 0, +-1, +-LSB neighbours of the ends) and on
+ * 200,000 pseudo-random pairs, half of them near the ends where the overflow path runs. */
+static void test_fixed_add_sub_neg_saturate_exactly(void)
+{
+    static const int32_t edge[] = {INT32_MIN, INT32_MIN + 1, INT32_MIN + 2, -65536, -2, -1, 0,
+                                   1, 2, 65536, INT32_MAX - 1, INT32_MAX, INT32_MAX / 2,
+                                   INT32_MIN / 2, INT32_MAX / 2 + 1, INT32_MIN / 2 - 1};
+    const unsigned n = sizeof edge / sizeof edge[0];
+    unsigned bad = 0;
+    for (unsigned i = 0; i < n; ++i) {
+        bad += ajc_neg(edge[i]) != ajc_sat64(-(int64_t)edge[i]);
+        for (unsigned j = 0; j < n; ++j) {
+            bad += ajc_add(edge[i], edge[j]) != ajc_sat64((int64_t)edge[i] + edge[j]);
+            bad += ajc_sub(edge[i], edge[j]) != ajc_sat64((int64_t)edge[i] - edge[j]);
+        }
+    }
+    uint32_t x = 12345u;
+    for (int k = 0; k < 200000; ++k) {
+        x = x * 1664525u + 1013904223u; /* Numerical Recipes LCG: repeatable, no libc rand */
+        uint32_t y = x * 1664525u + 1013904223u;
+        x = y * 1664525u + 1013904223u;
+        int32_t a = (int32_t)y, b = (int32_t)x;
+        if (k & 1) { /* near the ends: the overflow path */
+            a = (a < 0 ? INT32_MIN : INT32_MAX) - (a & 0xFFFF) * (a < 0 ? -1 : 1);
+        }
+        bad += ajc_add(a, b) != ajc_sat64((int64_t)a + b);
+        bad += ajc_sub(a, b) != ajc_sat64((int64_t)a - b);
+        bad += ajc_neg(a) != ajc_sat64(-(int64_t)a);
+    }
+    CHECK_EQ_INT(bad, 0);
+}
+#endif
+
 int main(void)
 {
     printf("control core, backend %s\n", AJC_BACKEND_NAME);
@@ -476,5 +511,8 @@ int main(void)
     RUN(test_setpoint_bounds_reported);
     RUN(test_period_change_recomputes_gains);
     RUN(test_nan_setpoint_is_harmless);
+#if defined(AJC_BACKEND_FIXED)
+    RUN(test_fixed_add_sub_neg_saturate_exactly);
+#endif
     return check_summary("core");
 }
