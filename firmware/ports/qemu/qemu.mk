@@ -43,3 +43,36 @@ $(QEMU_BUILD)/$(1)/$(2).elf: $$($(2)_SRCS) $$(QEMU_SUPPORT) $$(CORE_SRCS) $$(COR
 	    $$(QEMU_LDFLAGS) -o $$@
 endef
 $(foreach c,$(QEMU_COMBOS),$(foreach t,$(QEMU_TESTS) bench_step,$(eval $(call qemu_elf,$(c),$(t)))))
+
+# Processor-in-the-loop board images (pil_board.c): the board application, core and codec with
+# the firmware flags, on a QEMU port whose CAN is SLCAN over UART0. One image per target and
+# backend as in the STM32 images: M3 fixed point (mps2-an385), M4F float (mps2-an386).
+#   <BUILD>/qemu/<combo>/pil_board.elf, sizes in <BUILD>/reports/pil_sizes.txt (not in the
+#   flash budget of the STM32 images: the QEMU port links newlib's semihosting)
+PIL_COMBOS := m3-fixed m4f-float
+PIL_SRCS := $(CORE_SRCS) $(FW)/app/wb_board.c $(FW)/app/wb_board_io.c $(FW)/protocol/wb_codec.c \
+            $(GEN_C) $(QEMU_DIR)/pil_board.c $(QEMU_DIR)/cmsdk_uart.c $(QEMU_DIR)/wb_slcan.c \
+            $(QEMU_DIR)/startup_mps2.c
+PIL_HDRS := $(CORE_HDRS) $(wildcard $(FW)/app/*.h $(FW)/protocol/*.h $(QEMU_DIR)/*.h) \
+            $(FW)/hal/wb_bus.h $(GEN_H)
+PIL_INC := $(CORE_INC) $(APP_INC) -I$(FW)/hal -I$(QEMU_DIR)
+PIL_ELFS := $(foreach c,$(PIL_COMBOS),$(QEMU_BUILD)/$(c)/pil_board.elf)
+PIL_SIZES := $(BUILD)/reports/pil_sizes.txt
+
+qemu-tests: $(PIL_SIZES)
+
+define pil_elf
+$(QEMU_BUILD)/$(1)/pil_board.elf: $$(PIL_SRCS) $$(PIL_HDRS) $$(QEMU_DIR)/mps2.ld
+	@mkdir -p $$(QEMU_BUILD)/$(1)/pil-obj
+	@echo "  CC    qemu/$(1)/pil_board.elf"
+	@cd $$(QEMU_BUILD)/$(1)/pil-obj && $$(ARM_CC) $$(FW_CFLAGS) $$(call combo_cpu,$(1)) \
+	    $$(call combo_backend,$(1)) $$(PIL_INC) -c $$(PIL_SRCS)
+	@$$(ARM_CC) $$(call combo_cpu,$(1)) $$(QEMU_BUILD)/$(1)/pil-obj/*.o $$(QEMU_LDFLAGS) -o $$@
+endef
+$(foreach c,$(PIL_COMBOS),$(eval $(call pil_elf,$(c))))
+
+$(PIL_SIZES): $(PIL_ELFS)
+	@mkdir -p $(@D)
+	@$(ARM_SIZE) $^ | sed 's|$(QEMU_BUILD)/||' > $@
+	@echo "  PIL image sizes (text = flash, data + bss = RAM):"
+	@sed 's/^/    /' $@
