@@ -45,3 +45,15 @@ foreach(backend float fixed)
   target_link_libraries(${exe} wb_board_${backend} wb_socketcan wb_stall)
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+
+# Processor-in-the-loop (ports/qemu, host_sim/pil): the SLCAN line codec, shared by the QEMU
+# board and the host bridge, and the PIL board's dispatch per backend, which the host twin
+# wb-pil-board runs.
+add_library(wb_slcan STATIC ports/qemu/wb_slcan.c)
+target_include_directories(wb_slcan PUBLIC ports/qemu)
+target_link_libraries(wb_slcan PUBLIC wb_proto)
+foreach(backend fixed float)
+  add_library(wb_pil_node_${backend} STATIC ports/qemu/pil_node.c)
+  target_link_libraries(wb_pil_node_${backend} PUBLIC wb_board_${backend} wb_slcan)
+  target_compile_options(wb_pil_node_${backend} PRIVATE -Wdouble-promotion -Wmissing-prototypes)
+endforeach()

@@ -29,7 +29,7 @@ add_subdirectory(common)
 add_subdirectory(${WB_ROOT}/tests ${CMAKE_BINARY_DIR}/tests)
 
 # Host-side components, each in its own folder with its own CMakeLists.txt.
-foreach(component planner sim trial)
+foreach(component planner sim trial pil)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt)
     add_subdirectory(${component})
   endif()

@@ -51,7 +51,7 @@ $(foreach c,$(QEMU_COMBOS),$(foreach t,$(QEMU_TESTS) bench_step,$(eval $(call qe
 #   flash budget of the STM32 images: the QEMU port links newlib's semihosting)
 PIL_COMBOS := m3-fixed m4f-float
 PIL_SRCS := $(CORE_SRCS) $(FW)/app/wb_board.c $(FW)/app/wb_board_io.c $(FW)/protocol/wb_codec.c \
-            $(GEN_C) $(QEMU_DIR)/pil_board.c $(QEMU_DIR)/cmsdk_uart.c $(QEMU_DIR)/wb_slcan.c \
+            $(GEN_C) $(QEMU_DIR)/pil_board.c $(QEMU_DIR)/pil_node.c $(QEMU_DIR)/cmsdk_uart.c $(QEMU_DIR)/wb_slcan.c \
             $(QEMU_DIR)/startup_mps2.c
 PIL_HDRS := $(CORE_HDRS) $(wildcard $(FW)/app/*.h $(FW)/protocol/*.h $(QEMU_DIR)/*.h) \
             $(FW)/hal/wb_bus.h $(GEN_H)

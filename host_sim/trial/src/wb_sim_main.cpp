@@ -28,6 +28,7 @@
 #include "wb/trial/cli.hpp"
 #include "wb/trial/lcm_subscribe.hpp"
 #include "wb/trial/lossy_bus.hpp"
+#include "pil_boards.hpp"
 #include "wb/trial/planner_node.hpp"
 #include "wb/trial/summary.hpp"
 
@@ -163,6 +164,7 @@ int main(int argc, char** argv) {
     double stop_after_fall = -1, planner_timeout = 10, max_speed = 0;
     std::string transport = "inproc", bus_if = "vcan0", plant_if = "vcan1", lcm_url, traj;
     std::string event_log_path;
+    std::vector<std::string> pil_sockets;  // --transport pil: the boards' SLCAN sockets
     std::string planner_mode = "none", summary_path, config_text_path;
     std::vector<std::string> push_texts;
     bool quiet = false, check_only = false;
@@ -222,8 +224,9 @@ int main(int argc, char** argv) {
     app.add_option("--config-text", config_text_path,
                    "the expanded trial config, published on WB_CONFIG")->group(trial);
     app.add_option("--transport", transport,
-                   "inproc (firmware in this process) or vcan")
-        ->check(CLI::IsMember({"inproc", "vcan"}))
+                   "inproc (firmware in this process), vcan, or pil (QEMU boards on "
+                   "--pil-socket)")
+        ->check(CLI::IsMember({"inproc", "vcan", "pil"}))
         ->capture_default_str()
         ->group(transport_g);
     app.add_option("--bus", bus_if, "robot bus for vcan")->capture_default_str()->group(transport_g);
@@ -231,6 +234,11 @@ int main(int argc, char** argv) {
                    "plant I/O bus for vcan; four armjoint-board processes (--node 1..4) must "
                    "already be running on IF and --bus")
         ->capture_default_str()
+        ->group(transport_g);
+    app.add_option("--pil-socket", pil_sockets,
+                   "pil: the Unix socket of board 1, 2, 3, 4 (in that order; QEMU's -chardev "
+                   "socket,server=on, or wb-pil-board); the robot bus is in-process")
+        ->type_name("PATH")
         ->group(transport_g);
     app.add_option("--planner", planner_mode,
                    "none (stand-in hold master), internal (the planner in this process) or "
@@ -288,6 +296,12 @@ int main(int argc, char** argv) {
     if (stall_at >= 0 && transport != "vcan")
         bad_usage("--stall-at: in-process the boards stop with the plant (no wall clock): "
                   "the stall needs --transport vcan");
+    if (transport == "pil" && pil_sockets.size() != 4)
+        bad_usage("--transport pil needs four --pil-socket (boards 1..4), got " +
+                  std::to_string(pil_sockets.size()));
+    if (transport == "pil" && planner_mode == "external")
+        bad_usage("--transport pil: the robot bus is in this process, so the planner must be "
+                  "too (--planner internal or none)");
     if (planner_mode == "external" && frame_loss.p > 0)
         bad_usage("--frame-loss: the planner process holds the robot bus with --planner "
                   "external: give --frame-loss to wb-planner");
@@ -326,6 +340,7 @@ int main(int argc, char** argv) {
     try {
         const std::vector<int> nodes = {1, 2, 3, 4};
         std::unique_ptr<wb::PlantLink> plant;
+        wb::pil::PilBoards* pil_link = nullptr;  // the PIL counters, printed at the end
         wb_bus* robot = nullptr;  // the master's endpoint
         std::unique_ptr<wb::trial::RobotBusSync> sync;
         wb_socketcan robot_sock{}, plant_sock{};
@@ -340,6 +355,11 @@ int main(int argc, char** argv) {
         if (transport == "inproc") {
             auto boards = std::make_unique<wb::InprocBoards>(nodes);
             robot = boards->open_robot_endpoint();
+            plant = std::move(boards);
+        } else if (transport == "pil") {
+            auto boards = std::make_unique<wb::pil::PilBoards>(nodes, pil_sockets);
+            robot = boards->open_robot_endpoint();
+            pil_link = boards.get();
             plant = std::move(boards);
         } else {
             char err[160];
@@ -510,6 +530,7 @@ int main(int argc, char** argv) {
                                {"frames_received", m ? m->frames_received() : 0}};
             std::printf("%s\n", dump(line).c_str());
         }
+        if (pil_link && !quiet) std::fprintf(stderr, "wb-sim: PIL bridge:\n%s", pil_link->report().c_str());
         if (hold_master)
             for (const wb::MasterEvent& e : hold_master->take_events())
                 std::fprintf(stderr, "wb-sim: master at %.3f s: %s\n", e.t, e.what.c_str());
