@@ -140,3 +140,12 @@ foreach(backend fixed float)
   target_include_directories(bench_step_host_${backend} PRIVATE bench)
   target_link_libraries(bench_step_host_${backend} ajc_core_${backend})
 endforeach()
+
+# Processor-in-the-loop (firmware/ports/qemu, host_sim/pil, tests/pil/README.md):
+#   pil_slcan        the SLCAN codec and the PIL board's dispatch: every malformed-line class
+#   fuzz_slcan_short libFuzzer on the PIL board's SLCAN input (the port's parser and dispatch)
+#   pytest_pil       the QEMU boards: malformed SLCAN counted on the target, and the short PIL
+#                    trials equal to their host twins and to the in-process boards
+add_executable(test_slcan pil/test_slcan.c)
+target_link_libraries(test_slcan wb_pil_node_float wb_check)
+add_test(NAME pil_slcan COMMAND test_slcan)
