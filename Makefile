@@ -9,7 +9,7 @@
 #   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed;
 #                   simulation speed (sim-bench; both bus modes in one guest)
 #   make fuzz       the long fuzz runs of the board's (FUZZ_RUNS per backend) and the master's
-#                   frame handlers
+#                   frame handlers, and of the PIL board's SLCAN input
 #   make spy        lcm-spy with our LCM types (decodes every WB_* channel); listens on the running
 #                   trial's URL, else udpm://239.255.76.67:7667?ttl=0 (LCM_URL=... to choose)
 #   make replay     play a trial's LCM log on udpm://239.255.76.67:7667?ttl=0, where make spy
@@ -98,6 +98,7 @@ hil-script: setup
 fuzz: host
 	bash tests/fuzz/fuzz.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
 	bash tests/fuzz/fuzz_master.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
+	bash tests/fuzz/fuzz_slcan.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
 
 clean:
 	rm -rf $(BUILD)

@@ -149,3 +149,7 @@ endforeach()
 add_executable(test_slcan pil/test_slcan.c)
 target_link_libraries(test_slcan wb_pil_node_float wb_check)
 add_test(NAME pil_slcan COMMAND test_slcan)
+add_test(NAME fuzz_slcan_short
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_slcan.sh ${CMAKE_BINARY_DIR}/fuzz
+                 ${CMAKE_BINARY_DIR}/gen 20000)
+set_tests_properties(fuzz_slcan_short PROPERTIES TIMEOUT 600)
