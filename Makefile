@@ -2,8 +2,9 @@
 #   make            build the host side (build/host: firmware libraries, sim, planner, tests)
 #   make firmware   build the flashable images, the manifest, and the on-target test images
 #   make test       set up, build everything, run every test (ctest)
-#   make hil        the main job: the wall-push trial (SCENARIO=paper; TRANSPORT=auto|inproc|vcan,
-#                   OUT=folder) with its report; prints where the report is
+#   make hil        the main job: the wall-push trial (SCENARIO=paper; TRANSPORT=auto|inproc|vcan|pil,
+#                   OUT=folder) with its report; prints where the report is. TRANSPORT=pil: the
+#                   four boards as Cortex-M firmware under QEMU (builds the PIL images first)
 #   make sweep      push-survival sweep, arms against stabilizer only (SWEEP_ARGS=...)
 #   make hil-script the scripted HIL session over vcan (boards + scripted master + plant stand-in)
 #   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed;
@@ -33,7 +34,7 @@ LCM_URL ?=
 TRIAL ?=
 SPEED ?=
 REL := $(BUILD)/rel
-TRIAL_ENV := WB_BIN=$(REL)/bin WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
+TRIAL_ENV := WB_BIN=$(REL)/bin WB_FW_BUILD=$(BUILD)/firmware WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
 
 .PHONY: all setup host firmware test bench fuzz hil hil-script sweep trial-build spy replay clean \
 	help
@@ -41,7 +42,7 @@ TRIAL_ENV := WB_BIN=$(REL)/bin WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACK
 all: host
 
 help:
-	@sed -n '2,18p' Makefile
+	@sed -n '2,20p' Makefile
 
 setup:
 	@bash tools/setup.sh
@@ -75,6 +76,7 @@ trial-build: setup
 	    wb_lcmtypes_gen
 
 hil: trial-build
+	@$(if $(filter pil,$(TRANSPORT)),$(MAKE) --no-print-directory firmware)
 	@$(TRIAL_ENV) $(PY) -m tools.trial.run tools/scenarios/$(SCENARIO).toml \
 	    $(if $(TRANSPORT),--transport $(TRANSPORT)) $(if $(OUT),--out $(OUT))
 

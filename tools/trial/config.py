@@ -58,10 +58,12 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "duration_s": F("float", 6.0, "simulated duration", 0.1, 120.0),
         "seed": F("int", 1, "seed of every random choice (sensor noise, PSO)", 0, 2**31 - 1),
         "transport": F("str", "auto", "CAN transport: vcan (QEMU guest where the kernel has no "
-                       "CAN), inproc (in-process bus), auto (vcan natively if available, else "
-                       "inproc)", choices=("auto", "vcan", "inproc")),
-        "backend": F("str", "float", "numeric backend of the board processes (vcan; the "
-                     "in-process boards are float)", choices=("float", "fixed")),
+                       "CAN), inproc (in-process bus), pil (the boards as Cortex-M firmware "
+                       "under QEMU, SLCAN over a UART), auto (vcan natively if available, else "
+                       "inproc)", choices=("auto", "vcan", "inproc", "pil")),
+        "backend": F("str", "float", "numeric backend of the board processes (vcan) or the PIL "
+                     "target (pil: fixed = Cortex-M3, float = Cortex-M4F); the in-process "
+                     "boards are float", choices=("float", "fixed")),
         "board_stall_ms": F("int", 20000, "the board processes' wall-clock backstop "
                             "(armjoint-board --stall-ms, vcan): no SENSOR frame for this long "
                             "while ENABLED enters SAFE; 0 = off (the slowest guest tick measured "

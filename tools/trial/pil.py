@@ -57,6 +57,18 @@ def missing(backend: str, boards: str = "qemu") -> str | None:
     return None
 
 
+def refused_settings(vcan_only: list[str]) -> list[str]:
+    """What a PIL trial cannot do: the config's vcan-only settings (run.vcan_only_settings)
+    but trial.backend, which picks the PIL target."""
+    return [m for m in vcan_only if not m.startswith("trial.backend")]
+
+
+def checked_as(transport: str) -> str:
+    """The transport whose command lines runner.check_config asks about: a PIL trial's wb-sim
+    command is the in-process one with the boards on sockets (sim_command)."""
+    return "inproc" if transport == "pil" else transport
+
+
 def qemu_command(backend: str, node: int, sock: Path) -> list[str]:
     elf, machine = image(backend)
     return ["qemu-system-arm", "-M", machine, "-icount", "shift=0", "-display", "none",

@@ -1,6 +1,6 @@
 """Run one wall-push trial from a config file and report it.
 
-    python -m tools.trial.run CONFIG [--out DIR] [--transport auto|inproc|vcan] [--force]
+    python -m tools.trial.run CONFIG [--out DIR] [--transport auto|inproc|vcan|pil] [--force]
                               [--no-report] [--no-gif] [--quiet]
 
 Checks the config completely before anything starts (a bad field stops it with a message naming
@@ -20,7 +20,9 @@ and the planner (and lcm-logger over vcan; tools/trial/runner.py) and writes the
 Transport: `inproc` runs boards and planner inside the simulation process (in-process bus);
 `vcan` runs one process per board plus the planner process on SocketCAN, natively when the
 kernel has vcan, else in the QEMU guest (tools/vcan/vcan-run); `auto` (the config's default)
-takes native vcan when vcan0 exists, else inproc, and says so.
+takes native vcan when vcan0 exists, else inproc, and says so. `pil` runs the four boards as
+the Cortex-M firmware under QEMU, their CAN frames as SLCAN on a UART (tools/trial/pil.py);
+trial.backend picks the target (fixed: Cortex-M3, float: Cortex-M4F).
 
 Exit status: 0 trial run (whatever its outcome), 1 the trial could not run to its end (the
 component is named; everything is stopped and what was logged is kept), 2 bad config or usage.
@@ -37,7 +39,7 @@ import sys
 from pathlib import Path
 
 from . import config as trial_config
-from . import paths, runner
+from . import paths, pil, runner
 
 ROOT = runner.ROOT
 SUMMARY_KEYS_SIM = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
@@ -196,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("config", help="trial config (TOML; schema: tools/trial/config.py)")
     ap.add_argument("--out", metavar="DIR", help="trial folder (default trials/<name>-<time>)")
-    ap.add_argument("--transport", choices=("auto", "inproc", "vcan"),
+    ap.add_argument("--transport", choices=("auto", "inproc", "vcan", "pil"),
                     help="override the config's trial.transport")
     ap.add_argument("--force", action="store_true", help="replace an existing trial folder")
     ap.add_argument("--no-report", action="store_true", help="summary.json only, no analysis")
@@ -231,7 +233,8 @@ def main(argv: list[str] | None = None) -> int:
             return 1
 
     transport = resolve_transport(args.transport or cfg["trial"]["transport"], say)
-    vcan_only = vcan_only_settings(cfg) if transport == "inproc" else []
+    vcan_only = (vcan_only_settings(cfg) if transport == "inproc" else
+                 pil.refused_settings(vcan_only_settings(cfg)) if transport == "pil" else [])
     if vcan_only:
         print(f"trial: {vcan_only[0]}", file=sys.stderr)
         return 2
@@ -253,7 +256,9 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 1
     try:  # the programs' own rules on the expanded command lines, before anything starts
-        runner.check_config(cfg, transport, out)
+        runner.check_config(cfg, pil.checked_as(transport), out)
+        if transport == "pil" and pil.missing(cfg["trial"]["backend"]):
+            raise runner.TrialError(pil.missing(cfg["trial"]["backend"]))
     except runner.CheckError as e:
         print(f"trial: config error: {e}", file=sys.stderr)
         return 2
@@ -273,16 +278,19 @@ def main(argv: list[str] | None = None) -> int:
 
     rc = 0
     try:
-        if transport == "inproc":
+        if transport in ("inproc", "pil"):
             stopped: list = []
             try:
-                parts = runner.run_inside(cfg, out, "inproc", say, args.timeout,
-                                          args.inject_kill, stopped)
+                parts = (pil.run_pil(cfg, out, say, args.timeout, stopped) if transport == "pil"
+                         else runner.run_inside(cfg, out, "inproc", say, args.timeout,
+                                                args.inject_kill, stopped))
             finally:
                 (out / "logs" / "stopped.json").write_text(json.dumps(stopped))
         else:
             parts = run_vcan_guest(out / "config.toml", out, say, args.timeout, args.inject_kill)
         summary = make_summary(cfg, transport, parts, out)
+        if transport == "pil":
+            summary["pil"] = parts.get("pil")
     except runner.TrialError as e:
         print(f"trial: FAILED: {e}", file=sys.stderr)
         summary = {"scenario": cfg["trial"]["name"], "transport": transport, "error": str(e)}
