@@ -153,3 +153,7 @@ add_test(NAME fuzz_slcan_short
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_slcan.sh ${CMAKE_BINARY_DIR}/fuzz
                  ${CMAKE_BINARY_DIR}/gen 20000)
 set_tests_properties(fuzz_slcan_short PROPERTIES TIMEOUT 600)
+add_test(NAME pytest_pil COMMAND ${WB_PYTHON} -m pytest -q -s ${CMAKE_CURRENT_SOURCE_DIR}/pil)
+set_tests_properties(pytest_pil PROPERTIES
+  ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR};WB_FW_BUILD=${WB_FW_BUILD}"
+  TIMEOUT 300 LABELS pil)
