@@ -157,3 +157,8 @@ add_test(NAME pytest_pil COMMAND ${WB_PYTHON} -m pytest -q -s ${CMAKE_CURRENT_SO
 set_tests_properties(pytest_pil PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR};WB_FW_BUILD=${WB_FW_BUILD}"
   TIMEOUT 300 LABELS pil)
+# The bridge against a board that talks garbage, and a silent board (host_sim/pil).
+add_executable(test_pil_bridge pil/test_pil_bridge.cpp)
+target_link_libraries(test_pil_bridge wb_pil wb_pil_node_float GTest::gtest_main)
+add_test(NAME pil_bridge COMMAND test_pil_bridge)
+set_tests_properties(pil_bridge PROPERTIES TIMEOUT 60)

@@ -68,7 +68,7 @@ PilBoards::~PilBoards() {
   for (Link& l : links_) {
     if (l.fd < 0) continue;
     try {
-      read_ack(l, 5.0);
+      read_ack(l, 2.0);  // QEMU answers in milliseconds; a hung board costs 2 s
     } catch (const std::exception&) {
       // the board is gone or silent: nothing left to close but the socket
     }
