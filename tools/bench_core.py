@@ -6,6 +6,12 @@ run under QEMU with -icount shift=0 (1 ns of virtual time per instruction; see b
 Host: tests/bench/bench_step_host.c under valgrind --tool=callgrind, the empty-step loop
 subtracted. Both count instructions, which are repeatable on a noisy machine; the table gives
 each figure as a ratio to its goal and the fixed/float ratio on the same ISA.
+
+PIL (--pil-seconds, default 1; 0 skips it): a short paper trial with the four boards as the PIL
+images under QEMU (tools/trial/pil.py), once per target: the instructions per control tick the
+boards count themselves (SysTick under -icount shift=0: robot frames, step, telemetry and the
+SLCAN/UART work of a tick; mean and worst over the four boards), and the trial's simulated
+seconds per wall second against the same trial in-process.
 """
 import argparse
 import json
@@ -14,6 +20,10 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tools.trial
 
 GOALS = {("m4f-float", "target"): 400, ("m3-fixed", "target"): 600}
 TARGETS = [("m3-fixed", "mps2-an385"), ("m4f-float", "mps2-an386"), ("m4f-fixed", "mps2-an386")]
@@ -50,6 +60,50 @@ def callgrind_total(exe, case, steps):
     sys.exit(f"bench: no total in callgrind output for {exe} {case}")
 
 
+def bench_pil(args) -> list[dict]:
+    """Instructions per control tick of the PIL boards in a trial, and the trial's speed."""
+    os.environ["WB_BIN"] = os.path.join(os.path.abspath(args.host_build), "bin")
+    os.environ["WB_FW_BUILD"] = os.path.abspath(args.fw_build)
+    from tools.trial import config, pil, runner
+    cfg = config.load(str(Path(__file__).resolve().parent / "scenarios" / "paper.toml"))
+    cfg["trial"]["duration_s"] = args.pil_seconds
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        def run(name, fn):
+            d = Path(tmp) / name
+            d.mkdir()
+            (d / "config.toml").write_text(config.to_toml(cfg))
+            t0 = time.monotonic()
+            part = fn(d)
+            return part, args.pil_seconds / (time.monotonic() - t0)
+        print("bench: in-process trial ...", file=sys.stderr)
+        _, inproc_speed = run("inproc", lambda d: runner.run_inside(cfg, d, "inproc"))
+        for backend in ("fixed", "float"):
+            cfg["trial"]["backend"] = backend
+            why = pil.missing(backend)
+            if why:
+                sys.exit(f"bench: {why}")
+            print(f"bench: PIL trial ({backend}) ...", file=sys.stderr)
+            part, speed = run(backend, lambda d: pil.run_pil(cfg, d))
+            boards = [n["board"] for n in part["pil"]["nodes"].values()]
+            out.append({"target": part["pil"]["target"], "backend": backend,
+                        "ticks": sum(b["ticks"] for b in boards),
+                        "insn_per_tick_mean": sum(b["insn_per_tick"] for b in boards) / 4,
+                        "insn_per_tick_max": max(b["insn_max"] for b in boards),
+                        "sim_s_per_wall_s": speed, "inproc_sim_s_per_wall_s": inproc_speed})
+    print()
+    print(f"PIL boards in a {args.pil_seconds:g} s paper trial: instructions per control tick "
+          "(the board's whole tick: robot frames, step, telemetry, SLCAN over the UART)")
+    print(f"{'target':<26} {'mean':>8} {'max':>8} {'sim s/wall s':>13} {'vs in-process':>14}")
+    for r in out:
+        print(f"{r['target']:<26} {r['insn_per_tick_mean']:8.0f} {r['insn_per_tick_max']:8d} "
+              f"{r['sim_s_per_wall_s']:13.3f} "
+              f"{r['sim_s_per_wall_s'] / r['inproc_sim_s_per_wall_s']:13.2f}x")
+    print(f"in-process (the same trial, boards inside wb-sim): {inproc_speed:.3f} sim s/wall s "
+          "(wall time includes start-up)")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -57,6 +111,8 @@ def main():
     ap.add_argument("--host-build", default="build/bench", help="non-sanitized host build")
     ap.add_argument("--steps", type=int, default=20000, help="steps per host measurement")
     ap.add_argument("--json", default="build/bench/core_bench.json", help="results file")
+    ap.add_argument("--pil-seconds", type=float, default=1.0,
+                    help="simulated seconds of the PIL trials (0: no PIL figures)")
     args = ap.parse_args()
 
     rows = []
@@ -93,11 +149,12 @@ def main():
     by = {r["combo"]: r for r in rows}
     print(f"fixed/float on the M4F: steady {by['m4f-fixed']['steady'] / by['m4f-float']['steady']:.2f}x, "
           f"on the host: steady {by['host-fixed']['steady'] / by['host-float']['steady']:.2f}x")
+    pil_rows = bench_pil(args) if args.pil_seconds > 0 else []
     failed = [r for r in rows if (r["combo"], r["where"]) in GOALS
               and r["worst"] > GOALS[(r["combo"], r["where"])]]
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
-        json.dump({"rows": rows, "goals": {f"{k[0]}@{k[1]}": v for k, v in GOALS.items()}}, f,
+        json.dump({"rows": rows, "pil": pil_rows, "goals": {f"{k[0]}@{k[1]}": v for k, v in GOALS.items()}}, f,
                   indent=2)
     print(f"results written to {args.json}")
     if failed:
