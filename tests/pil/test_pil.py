@@ -173,3 +173,28 @@ def test_port_rejects_malformed_slcan(tmp_path, backend):
     assert stats["filtered"] == 1
     assert stats["ticks"] == 1
     assert stats["slcan_frames"] == 2  # the other node's frame and the SENSOR frame
+
+
+def test_board_dying_mid_trial_is_named(tmp_path, monkeypatch):
+    """A QEMU board that dies during the trial (here SIGTERM after 2 s of wall time, the trial
+    being under way) is named, every other component is stopped, the logs are kept."""
+    real = pil.qemu_command
+
+    def dying(backend, node, sock):
+        argv = real(backend, node, sock)
+        return ["timeout", "2", *argv] if node == 2 else argv
+
+    monkeypatch.setattr(pil, "qemu_command", dying)
+    cfg = trial_cfg("float")
+    cfg["trial"]["duration_s"] = 20.0  # far longer than the board lives
+    out = prepared(tmp_path, "dies", cfg)
+    stopped: list = []
+    with pytest.raises(runner.TrialError) as e:
+        pil.run_pil(cfg, out, stopped=stopped)
+    msg = str(e.value)
+    print(f"the runner said: {msg}")
+    assert "board node 2 (QEMU mps2-an386)" in msg or "board 2 (PIL socket" in msg, msg
+    names = dict(stopped)
+    assert set(names) == {f"board node {n} (QEMU mps2-an386)" for n in (1, 2, 3, 4)} | {"wb-sim"}
+    assert "still running" not in names.values(), names
+    assert (out / "logs" / "board2.log").exists() and (out / "logs" / "wb-sim.log").exists()
