@@ -31,7 +31,9 @@ void cmsdk_uart_init(void)
 char cmsdk_uart_getc(void)
 {
     /* Clear the UART's interrupt before the NVIC's pending bit, and test RXFULL after both: a
-     * byte that lands in between pends the interrupt again, so WFI cannot miss it. */
+     * byte that lands in between pends the interrupt again, so WFI cannot miss it. Unbounded
+     * on purpose: the board has nothing to do until the lockstep sends its next byte, and
+     * the host supervises a board that waits too long (the bridge's tick timeout). */
     while ((UART_STATE & STATE_RXFULL) == 0u) {
         __asm volatile("wfi" ::: "memory");
         UART_INTSTATUS = INT_RX;
@@ -42,6 +44,8 @@ char cmsdk_uart_getc(void)
 
 void cmsdk_uart_putc(char c)
 {
+    /* QEMU holds TXFULL only while the socket does not take the byte (the bridge reads
+     * every tick), so this ends; a host that stops reading is named by the runner. */
     while ((UART_STATE & STATE_TXFULL) != 0u) {
     }
     UART_DATA = (uint8_t)c;

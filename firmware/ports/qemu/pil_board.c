@@ -15,11 +15,14 @@
  * frame, and the board answers with the tick's telemetry, then its ACTUATOR frame. The
  * dispatch is pil_node.c, shared with the host twin wb-pil-board.
  *
- * "C" (close) ends the run: the board prints its counters on the semihosting console, one line
+ * "C" (close) ends the run: the board prints its counters on the semihosting console (QEMU's
+ * stderr), one line
  *   PIL node=N ticks=T accepted=A ... state=E insn_per_tick=M.mm insn_max=X
  * (pil_node_stats, then the instruction counts)
- * and QEMU exits with status 0. The instruction counts are per control tick (robot frames,
- * step, telemetry, the actuator frame; not the UART reception): with -icount shift=0 virtual
+ * and QEMU exits with status 0. The instruction counts are per control tick: from the SENSOR
+ * line's last byte, the queued robot frames handled, the step, the telemetry and the actuator
+ * frame encoded and written to the UART (not the reception of the bytes before it, which
+ * waits on the host). With -icount shift=0 virtual
  * time advances 1 ns per instruction, and SysTick counts the 25 MHz CPU clock, calibrated at
  * start as in bench_step.c.
  */
