@@ -71,8 +71,12 @@ $(QEMU_BUILD)/$(1)/pil_board.elf: $$(PIL_SRCS) $$(PIL_HDRS) $$(QEMU_DIR)/mps2.ld
 endef
 $(foreach c,$(PIL_COMBOS),$(eval $(call pil_elf,$(c))))
 
+# The fixed-point PIL image is checked like the STM32 fixed image: not one float instruction or
+# soft-float call, so a PIL trial on the M3 runs the integer code the flash image runs.
 $(PIL_SIZES): $(PIL_ELFS)
 	@mkdir -p $(@D)
+	@$(PYTHON) $(ROOT)/tools/fw_check_nofloat.py --objdump $(ARM_OBJDUMP) --nm $(ARM_NM) \
+	    $(QEMU_BUILD)/m3-fixed/pil_board.elf
 	@$(ARM_SIZE) $^ | sed 's|$(QEMU_BUILD)/||' > $@
 	@echo "  PIL image sizes (text = flash, data + bss = RAM):"
 	@sed 's/^/    /' $@
