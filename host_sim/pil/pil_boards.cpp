@@ -21,6 +21,13 @@ double now_s() {
       .count();
 }
 
+// seconds as a person writes them (20, 0.5), not std::to_string's 20.000000
+std::string secs(double s) {
+  std::ostringstream o;
+  o << s;
+  return o.str();
+}
+
 std::string where(int node, const std::string& path) {
   return "board " + std::to_string(node) + " (PIL socket " + path + ")";
 }
@@ -94,7 +101,7 @@ void PilBoards::connect_link(Link& l, double connect_s) {
     l.fd = -1;
     if (now_s() > deadline)
       throw BoardSilent(l.node, where(l.node, l.path) + ": cannot connect within " +
-                                    std::to_string(connect_s) + " s: " + last_error);
+                                    secs(connect_s) + " s: " + last_error);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   // A bit rate, then open: a byte written before the board's UART is enabled may be lost, so
@@ -176,7 +183,7 @@ void PilBoards::read_ack(Link& l, double timeout_s) {
       const double left = deadline - now_s();
       if (left <= 0 || !fill(l.fd, &l.inbuf, &pos, left, l.node, l.path))
         throw BoardSilent(l.node, where(l.node, l.path) + ": no acknowledge within " +
-                                      std::to_string(timeout_s) + " s");
+                                      secs(timeout_s) + " s");
     }
   }
 }
@@ -196,7 +203,7 @@ bool PilBoards::read_frame(Link& l, wb_can_frame* f, double timeout_s, uint32_t 
     if (left <= 0 || !fill(l.fd, &l.inbuf, &pos, left, l.node, l.path))
       throw BoardSilent(l.node, where(l.node, l.path) + " silent: no actuator frame for tick " +
                                     std::to_string(tick) + " within " +
-                                    std::to_string(tick_timeout_s_) + " s");
+                                    secs(tick_timeout_s_) + " s");
   }
 }
 
