@@ -7,7 +7,9 @@
 #   host_*       host C++ (GoogleTest): the CAN master and the plant link, in-process boards
 #   qemu_*       the same three programs on the target instruction set (Cortex-M3/M4F) under QEMU
 #   cppcheck     static analysis of the firmware, no findings allowed
-#   fuzz_*       libFuzzer on the board's and the master's frame handlers, invariants (short run)
+#   fuzz_*       libFuzzer on the board's and the master's frame handlers and the PIL board's
+#                SLCAN input, invariants (short run)
+#   pil_*        processor-in-the-loop: the SLCAN codec, the PIL bridge (pytest_pil: the trials)
 #   pytest_*     Python test suites (firmware image tools, vcan runner, lcm-spy, ...)
 
 add_library(wb_check STATIC support/check.c)
@@ -141,11 +143,13 @@ foreach(backend fixed float)
   target_link_libraries(bench_step_host_${backend} ajc_core_${backend})
 endforeach()
 
-# Processor-in-the-loop (firmware/ports/qemu, host_sim/pil, tests/pil/README.md):
+# Processor-in-the-loop (firmware/ports/qemu, host_sim/pil; README.md "Processor-in-the-loop"):
 #   pil_slcan        the SLCAN codec and the PIL board's dispatch: every malformed-line class
 #   fuzz_slcan_short libFuzzer on the PIL board's SLCAN input (the port's parser and dispatch)
-#   pytest_pil       the QEMU boards: malformed SLCAN counted on the target, and the short PIL
-#                    trials equal to their host twins and to the in-process boards
+#   pil_bridge       the bridge against a board that talks garbage, and a silent board
+#   pytest_pil       the QEMU boards: malformed SLCAN counted on the target, the short PIL
+#                    trials equal to their host twins and to the in-process boards, a board
+#                    dying mid-trial named
 add_executable(test_slcan pil/test_slcan.c)
 target_link_libraries(test_slcan wb_pil_node_float wb_check)
 add_test(NAME pil_slcan COMMAND test_slcan)
@@ -157,7 +161,6 @@ add_test(NAME pytest_pil COMMAND ${WB_PYTHON} -m pytest -q -s ${CMAKE_CURRENT_SO
 set_tests_properties(pytest_pil PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR};WB_FW_BUILD=${WB_FW_BUILD}"
   TIMEOUT 300 LABELS pil)
-# The bridge against a board that talks garbage, and a silent board (host_sim/pil).
 add_executable(test_pil_bridge pil/test_pil_bridge.cpp)
 target_link_libraries(test_pil_bridge wb_pil wb_pil_node_float GTest::gtest_main)
 add_test(NAME pil_bridge COMMAND test_pil_bridge)
