@@ -198,3 +198,24 @@ def test_board_dying_mid_trial_is_named(tmp_path, monkeypatch):
     assert set(names) == {f"board node {n} (QEMU mps2-an386)" for n in (1, 2, 3, 4)} | {"wb-sim"}
     assert "still running" not in names.values(), names
     assert (out / "logs" / "board2.log").exists() and (out / "logs" / "wb-sim.log").exists()
+
+
+def test_run_cli_pil_writes_the_pil_summary(tmp_path):
+    """tools.trial.run --transport pil end to end: the trial folder's summary.json says pil and
+    carries every board's counters (0.3 s, no push: the hook lines, not the physics)."""
+    import json
+    conf = tmp_path / "short.toml"
+    conf.write_text('[trial]\nname = "pil-short"\nduration_s = 0.3\nbackend = "fixed"\n')
+    out = tmp_path / "trial"
+    env = dict(os.environ, WB_BIN=str(HOST_BUILD / "bin"), WB_FW_BUILD=str(pil.fw_build()))
+    r = subprocess.run([sys.executable, "-m", "tools.trial.run", str(conf), "--transport", "pil",
+                        "--out", str(out), "--no-report", "--quiet"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["transport"] == "pil" and s["error"] is None and s["fell"] is False
+    assert s["pil"]["target"] == "mps2-an385 (m3-fixed)"
+    for n in ("1", "2", "3", "4"):
+        assert s["pil"]["nodes"][n]["board"]["ticks"] == 300
+        assert s["pil"]["nodes"][n]["bridge"]["bad_lines"] == 0
+    assert json.loads((out / "logs" / "stopped.json").read_text())  # every component listed
