@@ -6,7 +6,8 @@
  * sleeps in WFI, woken by the UART's receive interrupt. The interrupt is never taken (PRIMASK
  * stays set: the board has no interrupt handlers), it only ends the WFI, so the driver stays
  * polled and the board's event order is the byte order on the wire. A spinning emulated core
- * would burn a host core per board for nothing.
+ * burns a host core per board for nothing: a 1 s PIL trial took 36 s of wall time with the
+ * four boards spinning on RXFULL, 4.6 s with WFI (2 host cores, measured 2026-12-20).
  */
 #ifndef CMSDK_UART_H
 #define CMSDK_UART_H
