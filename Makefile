@@ -1,6 +1,7 @@
 # Entry point of the project. Every target first runs the idempotent set-up step.
 #   make            build the host side (build/host: firmware libraries, sim, planner, tests)
-#   make firmware   build the flashable images, the manifest, and the on-target test images
+#   make firmware   build the flashable images, the manifest, the on-target test images and the
+#                   PIL board images (QEMU, SLCAN over a UART)
 #   make test       set up, build everything, run every test (ctest)
 #   make hil        the main job: the wall-push trial (SCENARIO=paper; TRANSPORT=auto|inproc|vcan|pil,
 #                   OUT=folder) with its report; prints where the report is. TRANSPORT=pil: the
@@ -42,7 +43,7 @@ TRIAL_ENV := WB_BIN=$(REL)/bin WB_FW_BUILD=$(BUILD)/firmware WB_LCMTYPES_PYTHON=
 all: host
 
 help:
-	@sed -n '2,20p' Makefile
+	@sed -n '2,21p' Makefile
 
 setup:
 	@bash tools/setup.sh
