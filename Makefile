@@ -43,7 +43,7 @@ TRIAL_ENV := WB_BIN=$(REL)/bin WB_FW_BUILD=$(BUILD)/firmware WB_LCMTYPES_PYTHON=
 all: host
 
 help:
-	@sed -n '2,21p' Makefile
+	@sed -n '2,20p' Makefile
 
 setup:
 	@bash tools/setup.sh
