@@ -554,3 +554,60 @@ def test_cli_unusable_out_is_a_usage_error(good, tmp_path, kind):
     assert f"--out {out}" in r.stderr and "Traceback" not in r.stderr
     assert f.read_text() == "precious" and sorted(os.listdir(tmp_path)) == ["a_file"]
     assert out == f or not out.exists()
+
+
+# ---- hostile input (review of 2026-12-20) ---------------------------------------------------
+
+def test_huge_data_length_is_damage_not_a_crash(good, tmp_path):
+    """lcm's reader trusts an event's data length: 0x7fffffff crashed the analysis (SIGSEGV).
+    Such an event is now skipped as damage and the rest analysed."""
+    import struct
+    data = bytearray(good.path.read_bytes())
+    s, e = _cut_inside(good, 500)
+    struct.pack_into(">I", data, s + 24, 0x7FFFFFFF)  # the data length field of state 500
+    p = tmp_path / "dl.lcmlog"
+    p.write_bytes(bytes(data))
+    r = _run(str(p), "--out", str(tmp_path / "o"), "--no-gif", "--json")
+    assert r.returncode == 0, r.stderr
+    m = json.loads(r.stdout)
+    assert m["log_integrity"]["gaps"] == {"WB_STATE": [[499, 1]]}
+    assert m["log_integrity"]["corrupt_bytes_skipped"] == e - s  # that event, nothing more
+
+
+def test_a_fifo_is_not_a_log(tmp_path):
+    f = tmp_path / "trial.lcmlog"
+    os.mkfifo(f)
+    r = _run(str(f), "--out", str(tmp_path / "o"))
+    assert r.returncode == 1 and "not a regular file" in r.stderr
+
+
+def test_reanalysis_keeps_how_the_trial_ran(good, tmp_path):
+    """The report's last part comes from the trial's summary.json (faults, master events):
+    analysing the folder again writes it again, instead of dropping it."""
+    import shutil
+    t = tmp_path / "trial"
+    shutil.copytree(good.path.parent, t)
+    (t / "summary.json").write_text(json.dumps({
+        "scenario": "x", "transport": "inproc", "error": None,
+        "faults": {"board_kill": {"node": 1, "off_s": 0.95, "on_s": 1.45, "how": "test"}},
+        "master_events": ["node 1 lost (no heartbeat)"]}))
+    for _ in range(2):
+        r = _run(str(t), "--no-gif", "--quiet")
+        assert r.returncode == 0, r.stderr
+        rep = (t / "report.md").read_text()
+        assert rep.count("## Run (summary.json)") == 1
+        assert "| CAN master event | node 1 lost (no heartbeat) |" in rep
+        assert "fault: board 1 lost power | at t = 0.95 s" in rep
+    assert r.stderr == ""  # --quiet: no progress
+
+
+def test_out_into_another_trial_needs_force(good, tmp_path):
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "summary.json").write_text("{}")
+    (other / "report.md").write_text("theirs")
+    r = _run(str(good.path), "--out", str(other), "--no-gif")
+    assert r.returncode == 2 and "holds another trial" in r.stderr
+    assert (other / "report.md").read_text() == "theirs"
+    r = _run(str(good.path), "--out", str(other), "--no-gif", "--force")
+    assert r.returncode == 0, r.stderr

@@ -225,3 +225,77 @@ def test_wb_sim_push_and_stop_after_fall(tmp_path):
     for ok in ("-1", "0", "0.5"):
         r = prog("wb-sim", ["--stop-after-fall", ok, "--check"], tmp_path)
         assert (r.returncode, r.stdout) == (0, "ok\n"), (ok, r.stderr)
+
+
+# ---- --force replaces only a trial folder (hostile-input review) -----------------------------
+
+def _trial_folder(p: Path) -> Path:
+    """What an earlier trial left: its config and summary."""
+    p.mkdir(parents=True)
+    (p / "config.toml").write_text("[trial]\nname = \"old\"\n")
+    (p / "summary.json").write_text("{}")
+    return p
+
+
+def test_force_refuses_a_folder_that_is_not_a_trial(tmp_path):
+    out = tmp_path / "notes"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    r = run([str(PAPER), "--out", str(out), "--force", "--transport", "inproc"])
+    refused(r, "--force replaces only a trial folder")
+    assert (out / "notes.txt").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("where", ["cwd", "parent_of_cwd", "holds_config"])
+def test_force_never_replaces_what_holds_the_cwd_or_the_config(tmp_path, where):
+    """Even a trial folder is kept when it holds the working directory (`--out .`, `x/..`) or
+    the config being run: checked before anything is deleted."""
+    t = _trial_folder(tmp_path / "old")
+    cfg = PAPER
+    cwd = ROOT
+    if where == "cwd":
+        out, cwd = ".", t
+    elif where == "parent_of_cwd":
+        (t / "logs").mkdir()
+        out, cwd = "..", t / "logs"
+    else:
+        cfg = t / "mine.toml"
+        cfg.write_text(PAPER.read_text())
+        out = str(t)
+    r = run([str(cfg), "--out", out, "--force", "--transport", "inproc"], cwd=cwd)
+    refused(r, "--force will not replace it: it holds")
+    assert (t / "summary.json").read_text() == "{}" and (t / "config.toml").exists()
+
+
+@pytest.mark.parametrize("value", ["-5", "0", "nan", "inf", "soon"])
+def test_timeout_must_be_a_finite_positive_number(tmp_path, value):
+    out = tmp_path / "trial"
+    r = run([str(PAPER), "--out", str(out), "--timeout", value, "--transport", "inproc"])
+    refused(r, "--timeout")
+    assert not out.exists()
+
+
+def test_out_with_a_name_longer_than_the_file_system_allows(tmp_path):
+    out = tmp_path / ("a" * 300)
+    r = run([str(PAPER), "--out", str(out), "--transport", "inproc"])
+    refused(r, "File name too long")
+
+
+@pytest.mark.parametrize("make,message", [
+    (lambda p: os.mkfifo(p), "not a regular file"),
+    (lambda p: p.write_bytes(b"\xef\xbb\xbf[trial]\nname = \"x\"\n"), "byte-order mark"),
+    (lambda p: p.write_text("foo = false\n"), "foo: unknown table"),
+    (lambda p: p.write_text("trial = 0\n"), "trial: expected a table"),
+    (lambda p: p.write_text("[trial]\nname = \"-rf\"\n"), "trial.name"),
+    (lambda p: p.write_text("[faults]\nplant_stall_for_s = 10.0\n"),
+     "faults.plant_stall_for_s: set without faults.plant_stall_s"),
+    (lambda p: p.write_text("[faults]\nframe_loss_seed = 4\n"),
+     "faults.frame_loss_seed: set without faults.frame_loss"),
+])
+def test_config_files_that_are_not_configs(tmp_path, make, message):
+    cfg = tmp_path / "c.toml"
+    make(cfg)
+    out = tmp_path / "trial"
+    r = run([str(cfg), "--out", str(out), "--transport", "inproc"])
+    refused(r, message)
+    assert not out.exists()

@@ -1,11 +1,14 @@
 """Analyse a wall-push trial from its LCM log alone: metrics, log integrity, figures, report.
 
-    python -m tools.trial.analyze TRIAL_DIR_OR_LOG [--out DIR] [--no-gif] [--json]
+    python -m tools.trial.analyze TRIAL_DIR_OR_LOG [--out DIR] [--no-gif] [--json] [--quiet]
+                                  [--force]
 
 TRIAL_DIR_OR_LOG is a trial folder (its trial.lcmlog is read) or an lcm-logger file. Writes
 DIR/report.md, DIR/analysis.json (metrics and details), DIR/figures/*.png and DIR/trial.gif;
 DIR defaults to the trial folder (the log's folder). The metrics have the keys and meaning of
-the trial's summary.json, recomputed from the log.
+the trial's summary.json, recomputed from the log; when the log's folder has the trial's
+summary.json, the report ends with how the trial ran (transport, faults, the CAN master's
+events). An --out that holds another trial is refused without --force.
 
 A damaged log (sequence gaps, a truncated last event, corrupted bytes) is analysed as far as it
 is intact, with a warning on stderr and in the report.
@@ -28,8 +31,28 @@ from . import lcmtypes, paths
 LOG_NAME = "trial.lcmlog"
 
 
+QUIET = False
+
+
 def _progress(msg: str) -> None:
-    print(f"analyze: {msg}", file=sys.stderr, flush=True)
+    if not QUIET or msg.startswith("WARNING"):
+        print(f"analyze: {msg}", file=sys.stderr, flush=True)
+
+
+def run_section_of(trial_dir: Path) -> str | None:
+    """The report's part from the trial's summary.json (how it ran: transport, faults, master
+    events), when the trial folder has a readable one; None otherwise."""
+    try:
+        s = json.loads((trial_dir / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(s, dict):
+        return None
+    from .run import run_section
+    try:
+        return run_section(s)
+    except (KeyError, TypeError, ValueError):  # a summary from another version: left out
+        return None
 
 
 def resolve(arg: str) -> tuple[Path, Path]:
@@ -55,7 +78,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-gif", action="store_true", help="skip the GIF animation (the slow part)")
     ap.add_argument("--json", action="store_true",
                     help="print the metrics (summary.json keys) as JSON on stdout")
+    ap.add_argument("--quiet", action="store_true", help="no progress messages (warnings stay)")
+    ap.add_argument("--force", action="store_true",
+                    help="write into an --out that holds another trial (its report is replaced)")
     args = ap.parse_args(argv)
+    global QUIET
+    QUIET = args.quiet
 
     log_path, default_out = resolve(args.trial)
     out = Path(args.out) if args.out else default_out
@@ -64,6 +92,11 @@ def main(argv: list[str] | None = None) -> int:
         paths.check_output_dir(out, out_what)  # usage first: nothing read, nothing written
     except paths.OutputError as e:
         print(f"analyze: {e}", file=sys.stderr)
+        return 2
+    if args.out and not args.force and (out / "summary.json").exists() and \
+            out.resolve() != default_out.resolve():
+        print(f"analyze: --out {out} holds another trial (its summary.json): its report would "
+              "be replaced by this one's; choose another --out or pass --force", file=sys.stderr)
         return 2
     # Imported here so that --help, usage errors and a missing file answer without loading
     # numpy, and a log with nothing to analyse without loading matplotlib.
@@ -103,16 +136,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     th = m["theta_th_rad"]
     figs = figures.make_all(tr, th, out, with_gif=not args.no_gif, progress=_progress)
-    for name, (_, reason) in figs.items():
-        if reason:
-            _progress(f"figure {name} not drawn: {reason}")
-    path = report.write(out, m, d, figs)
-    if args.json:
-        # the metrics (summary.json's keys) and how the hands met the wall (the log only)
-        print(json.dumps({**m, "reach": json_safe(d["reach"])}, indent=2))
-        _progress(f"report: {path}")
-    else:
-        print(path)
+    trial_dir = log_path.parent
+    path = report.write(out, m, d, figs, run_section_of(trial_dir))
+    try:
+        if args.json:
+            # the metrics (summary.json's keys) and how the hands met the wall (the log only)
+            print(json.dumps({**m, "reach": json_safe(d["reach"])}, indent=2))
+            _progress(f"report: {path}")
+        else:
+            print(path)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as e:  # stdout on a full disk: the report is written, the answer is lost
+        print(f"analyze: cannot write to stdout: {e.strerror or e}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+import stat
 import re
 import tomllib
 from dataclasses import dataclass
@@ -47,9 +48,10 @@ F = Field
 # trial.name is a path component (the default folder trials/<name>-<time>, the report's title):
 # only characters that are safe in a file name everywhere, no leading '.' (no '..', no hidden
 # folder), bounded so that the folder name stays far below NAME_MAX (255 bytes).
-NAME_PATTERN = r"[A-Za-z0-9_-][A-Za-z0-9._-]{0,63}"
-NAME_DOC = ("1 to 64 characters of A-Z a-z 0-9 . _ -, not starting with '.' (it names the "
-            "folder trials/<name>-<time>)")
+NAME_PATTERN = r"[A-Za-z0-9_][A-Za-z0-9._-]{0,63}"
+NAME_DOC = ("1 to 64 characters of A-Z a-z 0-9 . _ -, starting with a letter, a digit or '_' "
+            "(not '.': no '..', no hidden folder; not '-': no folder that reads as an option); "
+            "it names the folder trials/<name>-<time>")
 # Tables with their fields. `push` is an array of tables (several pushes per trial).
 SCHEMA: dict[str, dict[str, Field]] = {
     "trial": {
@@ -276,16 +278,30 @@ def expand(raw: dict) -> dict:
     return out
 
 
+# A trial config is a few kB (the largest scenario is under 3 kB); more is not a config.
+MAX_CONFIG_BYTES = 1 << 20
+
+
 def load(path: str | Path) -> dict:
     p = Path(path)
     if p.is_dir():
         raise ConfigError(f"{p}: is a folder, not a config file")
     try:
-        data = p.read_bytes()
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):  # a FIFO would hang, /dev/zero never end
+            raise ConfigError(f"{p}: not a regular file (a config is a TOML file)")
+        if st.st_size > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{p}: {st.st_size} bytes is not a trial config (at most "
+                              f"{MAX_CONFIG_BYTES} bytes)")
+        with open(p, "rb") as f:
+            data = f.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such file") from None
     except OSError as e:
-        raise ConfigError(f"{p}: cannot read it: {e.strerror}") from None
+        raise ConfigError(f"{p}: cannot read it: {e.strerror or e}") from None
+    if data.startswith(b"\xef\xbb\xbf"):
+        raise ConfigError(f"{p}: starts with a UTF-8 byte-order mark, which TOML does not allow; "
+                          "save the file as UTF-8 without BOM")
     try:
         text = data.decode("utf-8")  # TOML is UTF-8 (toml.io, spec 1.0)
     except UnicodeDecodeError as e:
@@ -296,13 +312,21 @@ def load(path: str | Path) -> dict:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ConfigError(f"{p}: not valid TOML: {e}") from None
+    cfg = expand(raw)  # unknown tables and keys first, named
     if not any(raw.values()):
         # An empty file (or only empty tables) would run a default trial nobody asked for
         # (6 s, no push): a file must set something; `[trial] name = ...` is enough.
         raise ConfigError(f"{p}: the config sets nothing (every field would be its default: "
                           "a 6 s trial without a push); set at least one field, e.g. "
                           "[trial] name = \"...\" (examples: tools/scenarios/*.toml)")
-    return expand(raw)
+    # a companion set without what it qualifies would be silently ignored
+    faults = raw.get("faults", {})
+    for companion, main, off in (("plant_stall_for_s", "plant_stall_s", -1.0),
+                                 ("frame_loss_seed", "frame_loss", 0.0)):
+        if companion in faults and cfg["faults"][main] == off:
+            raise ConfigError(f"faults.{companion}: set without faults.{main}, so it would do "
+                              "nothing")
+    return cfg
 
 
 def theta_threshold(cfg: dict) -> float:

@@ -310,7 +310,9 @@ def make_all(tr: Trial, theta_th: float | None, outdir: Path, with_gif: bool = T
         jobs.append(("gif", outdir / "trial.gif", lambda p: gif(tr, p)))
     res = {}
     for name, path, fn in jobs:
-        if progress:
-            progress(f"figure {name}: {path}")
         res[name] = (path, fn(path))
+        if progress:  # said once drawn (or why not), never announced before
+            reason = res[name][1]
+            progress(f"figure {name}: {path}" if reason is None else
+                     f"figure {name} not drawn: {reason}")
     return res

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import mmap
 import os
+import stat
 import struct
 import tempfile
 from contextlib import contextmanager, nullcontext
@@ -195,7 +196,13 @@ def read_log(path: str | os.PathLike,
     if p.is_dir():
         raise LogUnreadable(f"{p}: is a directory, not a log file")
     try:
-        size = p.stat().st_size
+        st = p.stat()
+    except OSError as e:
+        raise LogUnreadable(f"{p}: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block or never end
+        raise LogUnreadable(f"{p}: not a regular file (a log is a file lcm-logger wrote)")
+    size = st.st_size
+    try:
         fobj = open(p, "rb")
     except OSError as e:
         raise LogUnreadable(f"{p}: {e.strerror}") from None
@@ -263,11 +270,19 @@ def read_log(path: str | os.PathLike,
     with _captured_fd2(out.reader_stderr) as uncaptured:
         while True:
             before = log.tell()
-            try:
-                ev = log.read_next_event()
-                failed = ev is None
-            except UnicodeDecodeError:  # corrupted channel name
+            s0 = mm.find(SYNC, before)  # where lcm's reader would look for the next event
+            fr0 = _frame_at(mm, s0, size) if s0 >= 0 else None
+            if s0 >= 0 and (fr0 is None or fr0[0] != "ok"):
+                # lcm's reader trusts the header's lengths (a data length of 0x7fffffff crashes
+                # the process): an event that is implausible or runs past the end of the file
+                # is handled as damage below, without it
                 ev, failed = None, True
+            else:
+                try:
+                    ev = log.read_next_event()
+                    failed = ev is None
+                except UnicodeDecodeError:  # corrupted channel name
+                    ev, failed = None, True
             if not failed:
                 s = mm.find(SYNC, before)
                 fr = _frame_at(mm, s, size) if s >= 0 else None

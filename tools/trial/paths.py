@@ -20,7 +20,8 @@ class OutputError(ValueError):
 # Kernel interfaces, not storage: mkdir there fails (or worse, means something) whatever the
 # permission bits say, and root passes every os.access check.
 PSEUDO_FS = {"proc", "sysfs", "cgroup", "cgroup2", "devpts", "securityfs", "debugfs", "tracefs",
-             "pstore", "bpf", "configfs", "fusectl", "mqueue", "efivarfs", "binfmt_misc"}
+             "pstore", "bpf", "configfs", "fusectl", "mqueue", "efivarfs", "binfmt_misc",
+             "devtmpfs"}  # /dev: device nodes, not a place for results
 
 
 def _mount_of(p: Path) -> tuple[str, str, set] | None:
@@ -62,6 +63,33 @@ def _nearest_existing(p: Path) -> Path:
 
 def check_output_dir(out: Path, what: str = "--out") -> None:
     """Raises OutputError if `out` cannot be (or become) a writable folder. Creates nothing."""
+    try:
+        _check_output_dir(out, what)
+    except OSError as e:  # e.g. a name longer than the file system allows
+        raise OutputError(f"{what} {out}: {e.strerror or e}") from None
+
+
+# What a trial folder holds besides its config.toml (tools.trial.run writes all of them).
+TRIAL_MARKERS = ("summary.json", "trial.lcmlog", "logs")
+
+
+def check_replaceable(out: Path, keep: list[Path], what: str = "--out") -> None:
+    """--force replaces an existing non-empty folder only if it is a trial folder (config.toml
+    and one of TRIAL_MARKERS), and never one that holds the working directory, the home
+    folder or any path in `keep` (the repository, the config being run). Raises OutputError
+    naming why; deletes nothing."""
+    real = Path(os.path.realpath(out))
+    for k in [Path.cwd(), Path.home()] + keep:
+        kr = Path(os.path.realpath(k))
+        if kr == real or real in kr.parents:
+            raise OutputError(f"{what} {out}: --force will not replace it: it holds {k}")
+    if not ((real / "config.toml").is_file() and any((real / m).exists() for m in TRIAL_MARKERS)):
+        raise OutputError(f"{what} {out}: --force replaces only a trial folder (config.toml with "
+                          "summary.json, trial.lcmlog or logs/), and this is not one: choose "
+                          "another --out")
+
+
+def _check_output_dir(out: Path, what: str) -> None:
     if out.exists() and not out.is_dir():
         raise OutputError(f"{what} {out}: exists and is not a folder")
     if out.is_dir():

@@ -182,7 +182,7 @@ def run_pil(cfg: dict, out: Path, progress=None, sim_timeout_s: float = 3600.0,
                                         f"{c.tail()}")
     except KeyboardInterrupt:
         sig = signal.Signals(interrupted[0]).name if interrupted else "SIGINT"
-        raise runner.TrialError(f"interrupted ({sig}): every component stopped; the logs are "
+        raise runner.TrialInterrupted(f"interrupted ({sig}): every component stopped; the logs are "
                                 f"in {logs}") from None
     finally:
         for s, h in old.items():

@@ -151,9 +151,11 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
     return out
 
 
-def write(outdir: Path, metrics: dict, details: dict, figures: dict) -> Path:
+def write(outdir: Path, metrics: dict, details: dict, figures: dict,
+          run_section: str | None = None) -> Path:
     """Writes outdir/report.md (and analysis.json: the metrics and the details) and returns the
-    report's path."""
+    report's path. run_section: how the trial ran, from its summary.json (tools.trial.run's
+    run_section), appended when the trial folder has one."""
     outdir.mkdir(parents=True, exist_ok=True)
     lines = [f"# Trial analysis: {Path(details['log']).name}", "",
              f"Computed from the log alone: `{details['log']}`. Times are simulation times.", ""]
@@ -175,7 +177,7 @@ def write(outdir: Path, metrics: dict, details: dict, figures: dict) -> Path:
                   f"{details['wall']['first_state_seq']}, so the wall line (defined in the "
                   "shoulder frame of the first state) is drawn from a later state.", ""]
     report = outdir / "report.md"
-    report.write_text("\n".join(lines) + "\n")
+    report.write_text("\n".join(lines) + "\n" + (run_section or ""))
     (outdir / "analysis.json").write_text(
         json.dumps({"metrics": metrics, "details": details}, indent=2) + "\n")
     return report

@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import math
 import shutil
 import subprocess
 import sys
@@ -160,28 +161,42 @@ def vcan_only_settings(cfg: dict) -> list[str]:
     return out
 
 
-def check_folder(out: Path, force: bool) -> None:
-    """Raises OutputError if the trial folder cannot be made; creates and removes nothing."""
+def check_folder(out: Path, force: bool, config: Path) -> None:
+    """Raises OutputError if the trial folder cannot be made; creates and removes nothing.
+    --force replaces only an earlier trial's folder (paths.check_replaceable)."""
     paths.check_output_dir(out)
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise paths.OutputError(f"{out} exists and is not empty: choose another --out or pass "
-                                "--force to replace it")
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise paths.OutputError(f"{out} exists and is not empty: choose another --out or "
+                                    "pass --force to replace it")
+        paths.check_replaceable(out, keep=[ROOT, config])
 
 
-def prepare_folder(out: Path, force: bool) -> None:
-    check_folder(out, force)
+def prepare_folder(out: Path, force: bool, config: Path) -> None:
+    check_folder(out, force, config)
     if out.is_dir() and any(out.iterdir()):
         try:
             shutil.rmtree(out)
         except OSError as e:
-            raise paths.OutputError(f"--out {out}: cannot replace it: {e.strerror}") from None
+            raise paths.OutputError(f"--out {out}: cannot replace it: {e.strerror or e}") from None
     paths.make_output_dir(out)
+
+
+def positive_seconds(text: str) -> float:
+    """--timeout: a finite number of seconds > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number of seconds") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text}: expected a finite number of seconds > 0")
+    return v
 
 
 def run_vcan_guest(cfg_path: Path, out: Path, say, timeout: float,
                    inject_kill: str | None = None) -> dict:
     """The process part inside tools/vcan/vcan-run (native vcan or the QEMU guest)."""
-    cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", str(int(timeout)), "--",
+    cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", str(max(1, math.ceil(timeout))), "--",
            sys.executable, "-m", "tools.trial.run", str(cfg_path), "--out", str(out),
            "--transport", "vcan", "--inside"]
     if inject_kill:
@@ -212,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-report", action="store_true", help="summary.json only, no analysis")
     ap.add_argument("--no-gif", action="store_true", help="report without the GIF animation")
     ap.add_argument("--quiet", action="store_true", help="no progress messages")
-    ap.add_argument("--timeout", type=float, default=3600.0,
+    ap.add_argument("--timeout", type=positive_seconds, default=3600.0,
                     help="wall seconds a trial may take (default 3600)")
     ap.add_argument("--inject-kill", metavar="NAME@S", help=argparse.SUPPRESS)  # tests only
     ap.add_argument("--inside", action="store_true", help=argparse.SUPPRESS)
@@ -250,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     # trial.name is a safe file name (config.NAME_PATTERN): the default folder is in trials/
     out = Path(args.out) if args.out else ROOT / "trials" / f"{cfg['trial']['name']}-{stamp}"
     try:
-        check_folder(out, args.force)
+        check_folder(out, args.force, Path(args.config))
     except paths.OutputError as e:
         print(f"trial: {e}", file=sys.stderr)
         return 2
@@ -274,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trial: {e}", file=sys.stderr)
         return 1
     try:
-        prepare_folder(out, args.force)
+        prepare_folder(out, args.force, Path(args.config))
         (out / "config.toml").write_text(trial_config.to_toml(cfg))
     except paths.OutputError as e:
         print(f"trial: {e}", file=sys.stderr)
@@ -295,7 +310,12 @@ def main(argv: list[str] | None = None) -> int:
             finally:
                 (out / "logs" / "stopped.json").write_text(json.dumps(stopped))
         else:
-            parts = run_vcan_guest(out / "config.toml", out, say, args.timeout, args.inject_kill)
+            try:
+                parts = run_vcan_guest(out / "config.toml", out, say, args.timeout,
+                                       args.inject_kill)
+            except KeyboardInterrupt:  # vcan-run stops the guest on the same signal
+                raise runner.TrialInterrupted("interrupted (SIGINT): the vcan run is stopped; "
+                                              f"what was logged is in {out}") from None
         summary = make_summary(cfg, transport, parts, out)
         if transport == "pil":
             summary["pil"] = parts.get("pil")
@@ -303,6 +323,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trial: FAILED: {e}", file=sys.stderr)
         summary = {"scenario": cfg["trial"]["name"], "transport": transport, "error": str(e)}
         rc = 1
+        if isinstance(e, runner.TrialInterrupted) and not args.no_report:
+            # stopped by the user: no minutes of analysis (and GIF) after a Ctrl-C
+            say(f"interrupted: not analysed (python -m tools.trial.analyze {out} does it)")
+            args.no_report = True
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     log = out / runner.LOG_NAME
     if not args.no_report and log.exists() and log.stat().st_size > 0:
@@ -311,14 +335,11 @@ def main(argv: list[str] | None = None) -> int:
 
         from . import analyze
         say("analysing the log")
-        a = ["--no-gif"] if args.no_gif else []
+        a = (["--no-gif"] if args.no_gif else []) + (["--quiet"] if args.quiet else [])
         with contextlib.redirect_stdout(io.StringIO()):  # it prints the report path: we do
-            ok = analyze.main([str(out)] + a) == 0
+            ok = analyze.main([str(out)] + a) == 0  # its report ends with run_section
         if not ok:
             say("analysis failed (see above); summary.json is written")
-        elif (out / "report.md").exists():
-            with open(out / "report.md", "a") as f:
-                f.write(run_section(summary))
     if rc == 0:
         outcome = "FELL (" + str(summary["fall_reason"]) + ")" if summary["fell"] else "did not fall"
         say(f"done: {outcome}; trigger {summary['trigger_time_s']} s, contact "

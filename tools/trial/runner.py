@@ -37,6 +37,10 @@ class TrialError(RuntimeError):
     """A trial that could not run to its end; the message names the component."""
 
 
+class TrialInterrupted(TrialError):
+    """The user stopped the trial (SIGINT or SIGTERM to the runner)."""
+
+
 def bin_dir() -> Path:
     return Path(os.environ.get("WB_BIN", ROOT / "build" / "host" / "bin"))
 
@@ -440,7 +444,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                     raise TrialError(f"wb-planner failed ({c.describe_exit()}):\n{c.tail(8)}")
     except KeyboardInterrupt:
         sig = signal.Signals(interrupted[0]).name if interrupted else "SIGINT"
-        raise TrialError(f"interrupted ({sig}): every component stopped; the log up to here "
+        raise TrialInterrupted(f"interrupted ({sig}): every component stopped; the log up to here "
                          f"is in {out / LOG_NAME}") from None
     finally:
         for s, h in old.items():
