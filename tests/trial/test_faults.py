@@ -178,7 +178,7 @@ def test_board_power_cycle_rejoins_only_through_the_enable_sequence(tmp_path):
     on; powered again, node 1 reports DISABLED and is ENABLED only by the master's enable
     sequence (CLEAR_FAULT to node 2, ENABLE to both); the log is complete and says all of it."""
     out, s, _ = _board_kill_trial(tmp_path, "inproc")
-    assert s["faults"]["board_kill"]["how"] == "in-process power cycle (a fresh board)"
+    assert s["faults"]["board_kill"]["how"] == "in-process: its power cut, then a fresh board"
     _check_board_kill(out, s)
     print("fell:", s["fell"], "max torso pitch:", s["max_torso_pitch_rad"])
 
@@ -221,3 +221,23 @@ def test_board_process_killed_and_restarted_rejoins(tmp_path):
               "trigger_time_s", "contact_time_s", "master_events", "rejected_frames"):
         assert s[k] == pytest.approx(ref[k], rel=1e-9) if isinstance(ref[k], float) else \
             s[k] == ref[k], (k, s[k], ref[k])
+
+
+def test_board_dead_from_the_start_gives_no_contact_for_its_arm(tmp_path):
+    """Node 1 (right shoulder) without power from t = 0 and never again: the master never sees
+    it, so the right arm is never usable, and with no measurement of that arm the planner
+    claims no contact for it (it used to take the unmeasured rest angles for a hand that had
+    stopped short of the wall); the left arm reaches the wall as without the fault."""
+    cfg = short_paper(tmp_path, faults={"board_kill_node": 1, "board_kill_s": 0.0})
+    out = tmp_path / "trial"
+    r = run([str(cfg), "--out", str(out), "--transport", "inproc", "--no-gif"])
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    assert s["faults"]["board_kill"]["how"] == "in-process: its power cut"
+    assert "right arm not usable: setpoints stopped" in s["master_events"]
+    assert s["contact_time_s"]["right"] is None, s["contact_time_s"]
+    assert s["contact_time_s"]["left"] is not None
+    a = log_analysis(out)
+    assert a["board_power"]["off_s"] == 0.0 and a["board_power"]["on_s"] is None
+    assert "fault: board 1 lost power | at t = 0 s, not powered again" in \
+        (out / "report.md").read_text()

@@ -56,11 +56,11 @@ def close(a, b, path=""):
     if isinstance(a, dict):
         assert set(a) == set(b), path
         for k in a:
-            _close(a[k], b[k], f"{path}.{k}")
+            close(a[k], b[k], f"{path}.{k}")
     elif isinstance(a, list):
         assert len(a) == len(b), path
         for i, (x, y) in enumerate(zip(a, b)):
-            _close(x, y, f"{path}[{i}]")
+            close(x, y, f"{path}[{i}]")
     elif isinstance(a, float) or isinstance(b, float):
         assert b == pytest.approx(a, rel=1e-9, abs=1e-12), path
     else:

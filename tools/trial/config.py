@@ -319,11 +319,12 @@ def load(path: str | Path) -> dict:
         raise ConfigError(f"{p}: the config sets nothing (every field would be its default: "
                           "a 6 s trial without a push); set at least one field, e.g. "
                           "[trial] name = \"...\" (examples: tools/scenarios/*.toml)")
-    # a companion set without what it qualifies would be silently ignored
-    faults = raw.get("faults", {})
+    # a companion changed from its default without what it qualifies would be silently
+    # ignored (an expanded config, e.g. a trial folder's config.toml, lists it at its default)
+    f = cfg["faults"]
     for companion, main, off in (("plant_stall_for_s", "plant_stall_s", -1.0),
                                  ("frame_loss_seed", "frame_loss", 0.0)):
-        if companion in faults and cfg["faults"][main] == off:
+        if f[companion] != SCHEMA["faults"][companion].default and f[main] == off:
             raise ConfigError(f"faults.{companion}: set without faults.{main}, so it would do "
                               "nothing")
     return cfg

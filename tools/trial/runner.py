@@ -470,7 +470,8 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         sim_part["board_kill"] = {"node": f["board_kill_node"], "off_s": f["board_kill_s"],
                                   "on_s": f["board_restart_s"],
                                   "how": power.said() if power is not None else
-                                  "in-process power cycle (a fresh board)"}
+                                  "in-process: its power cut" +
+                                  (", then a fresh board" if f["board_restart_s"] >= 0 else "")}
     if transport != "inproc" and cfg["faults"]["planner_kill_s"] >= 0:
         sim_part["planner_kill"] = {"at_s": cfg["faults"]["planner_kill_s"],
                                     "died": planner_lost}

@@ -17,6 +17,7 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <getopt.h>
+#include <net/if.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -131,8 +132,15 @@ int main(int argc, char **argv)
         {"heartbeat-div", required_argument, 0, 'H'}, {"idle-exit", required_argument, 0, 'i'},
         {"stall-ms", required_argument, 0, 'S'},     {"stats", required_argument, 0, 's'},       {"quiet", no_argument, 0, 'q'},
         {"help", no_argument, 0, 'h'},              {0, 0, 0, 0}};
-    int c;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    int c, idx = -1;
+    unsigned char given[sizeof opts / sizeof opts[0]] = {0};
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (idx >= 0 && opts[idx].has_arg && given[idx]++) {
+            /* the last one silently winning would hide a typo in a launch script */
+            fprintf(stderr, "armjoint-board: --%s given twice\n", opts[idx].name);
+            return 2;
+        }
+        idx = -1;
         switch (c) {
         case 'n': node = parse_long("--node", optarg, 1, 4); break;
         case 'b': bus_if = optarg; break;
@@ -156,6 +164,22 @@ int main(int argc, char **argv)
     if (node == 0) {
         fprintf(stderr, "armjoint-board: --node is required (1..4)\n");
         usage(stderr, argv[0]);
+        return 2;
+    }
+    /* SocketCAN interface names: 1..IFNAMSIZ-1 characters; the two buses must differ (a plant
+     * frame on the robot bus would be taken for robot traffic) */
+    const char *ifs[2] = {bus_if, plant_if}, *opt_of[2] = {"--bus", "--plant"};
+    for (int k = 0; k < 2; ++k) {
+        size_t len = strlen(ifs[k]);
+        if (len == 0 || len >= IFNAMSIZ) {
+            fprintf(stderr, "armjoint-board: %s '%s': an interface name has 1 to %d characters\n",
+                    opt_of[k], ifs[k], IFNAMSIZ - 1);
+            return 2;
+        }
+    }
+    if (strcmp(bus_if, plant_if) == 0) {
+        fprintf(stderr, "armjoint-board: --bus and --plant are both '%s': the robot bus and the "
+                        "plant bus are two interfaces\n", bus_if);
         return 2;
     }
 

@@ -45,6 +45,15 @@ bool solve_to_json(const Request& req, int line, std::string* json, std::string*
 }
 
 // One output line per input line, in order: a blank or malformed line gets its error line.
+// The answers are the program's output: one that did not reach stdout (a full disk, a closed
+// pipe) is an error, not a success with nothing written.
+bool stdout_ok() {
+    std::cout.flush();
+    if (std::cout) return true;
+    std::cerr << kProg << ": cannot write the result to stdout\n";
+    return false;
+}
+
 int run_batch() {
     std::string line;
     int line_no = 0, rejected = 0;
@@ -64,6 +73,7 @@ int run_batch() {
             ++rejected;
         }
     }
+    if (!stdout_ok()) return 1;
     return rejected ? 1 : 0;
 }
 
@@ -122,5 +132,5 @@ int main(int argc, char** argv) {
         return 1;
     }
     std::cout << json << '\n';
-    return 0;
+    return stdout_ok() ? 0 : 1;
 }

@@ -16,6 +16,7 @@ double ContactAlpha::wall_distance(const Vec2& p) const { return wall_distance(p
 
 double ContactAlpha::update(double t, const Vec2& urdf_angles, const WallMotion* wall,
                             double sample_t) {
+  if (std::isnan(sample_t)) return contact_ ? last_.alpha : 1.0;  // nothing measured
   const double ts = sample_t >= 0 ? sample_t : t;  // the measurement's own time
   if (!contact_ && have_prev_ && ts <= prev_t_) return 1.0;  // nothing new measured
   hand_ = forward_kinematics(arm_, paper_from_urdf(urdf_angles)).hand;

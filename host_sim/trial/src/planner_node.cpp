@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <wallbrace/alpha_t.hpp>
 #include <wallbrace/arm_plan_t.hpp>
@@ -168,8 +169,10 @@ void PlannerNode::on_state(const wallbrace::robot_state_t& s) {
     for (int j = 0; j < 2; ++j) {
       const JointTelemetry& tl = master_.telemetry(node_of(arm, j));
       angles[arm][j] = tl.q;
-      // the older of the two joints' last telemetry (none yet: now, the rest angles)
-      if (tl.t >= 0) sample_t[arm] = std::min(sample_t[arm], tl.t);
+      // the older of the two joints' last telemetry; a joint never heard from (its board
+      // off or dead from the start): no measurement of the arm at all (NaN, ContactAlpha)
+      if (tl.t < 0) sample_t[arm] = std::numeric_limits<double>::quiet_NaN();
+      else if (!std::isnan(sample_t[arm])) sample_t[arm] = std::min(sample_t[arm], tl.t);
     }
   }
   // the robot's own estimate of its lean and of the wall (IMU, encoders, model)
@@ -348,9 +351,13 @@ void add_planner_options(CLI::App& app, PlannerNodeConfig* cfg) {
   add_number(app, "--k-qi-max", &a.k_qi_max, "eq. 18 bound [Nm/rad]")->group(g);
   add_number(app, "--k-qi-min", &a.k_qi_min, "eq. 18 lower bound [Nm/rad]")->group(g);
   add_number(app, "--damping-c", &a.damping_c, "d = c k_q [s]")->group(g);
-  add_number(app, "--tau-cap", &a.tau_cap, "setpoint torque cap [Nm]")->group(g);
+  add_number(app, "--tau-cap", &a.tau_cap, "setpoint torque cap [Nm]")
+      ->check(number_in(0, 1000))
+      ->group(g);
   add_number(app, "--rest-stiffness", &a.rest_k_qi,
-             "k_qi of the hanging arms before the trigger [Nm/rad]")->group(g);
+             "k_qi of the hanging arms before the trigger [Nm/rad]")
+      ->check(number_in(0, 1000))
+      ->group(g);
   app.add_option_function<std::string>(
          "--method",
          [&a](const std::string& v) {

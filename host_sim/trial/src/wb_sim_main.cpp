@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -236,9 +237,13 @@ int main(int argc, char** argv) {
         ->default_str(wb::trial::number_text(cfg.wall.distance))
         ->group(trial);
     wb::trial::add_number(app, "--wall-incline", &cfg.wall.incline,
-                          "wall line x = mu z + rho")->group(trial);
+                          "wall line x = mu z + rho")
+        ->check(wb::trial::number_in(-1.0, 1.0))
+        ->group(trial);
     wb::trial::add_number(app, "--wall-friction", &cfg.wall.friction,
-                          "friction coefficient of the wall")->group(trial);
+                          "Coulomb friction coefficient of the wall")
+        ->check(wb::trial::number_in(0.0, 2.0))
+        ->group(trial);
     app.add_flag_callback("--no-wall", [&cfg] { cfg.wall.enabled = false; }, "no wall at all")
         ->group(trial);
     wb::trial::add_integer(app, "--seed",
@@ -284,7 +289,9 @@ int main(int argc, char** argv) {
     wb::trial::add_number(app, "--planner-timeout", &planner_timeout,
                           "external: wall seconds to wait for an answer [s]")->group(master);
     wb::trial::add_number(app, "--hold-stiffness", &hold.k_qi,
-                          "stand-in: active stiffness k_qi of the hold [Nm/rad]")->group(master);
+                          "stand-in: active stiffness k_qi of the hold [Nm/rad]")
+        ->check(wb::trial::number_in(0.0, 1000.0))
+        ->group(master);
     wb::trial::add_planner_options(app, &pcfg);
     wb::trial::FrameLoss frame_loss;
     wb::trial::add_frame_loss_options(app, &frame_loss);
@@ -359,6 +366,9 @@ int main(int argc, char** argv) {
     if (!(cfg.publish_rate >= 10 && cfg.publish_rate <= 1000))
         bad_usage("--state-rate must be in [10, 1000] Hz");
     cfg.duration = duration;
+    if (board_kill.node && (board_kill.off >= duration || board_kill.on >= duration))
+        bad_usage("--board-kill: " + board_kill_text + ": its times must be before the end of "
+                  "the run (--duration " + wb::trial::number_text(duration) + ")");
     if (push_force > 0) {
         wb::sim::PushConfig p;
         p.start = push_start;
@@ -366,6 +376,11 @@ int main(int argc, char** argv) {
         p.magnitude = push_force;
         cfg.pushes.push_back(p);
     }
+    for (const wb::sim::PushConfig& p : cfg.pushes)
+        if (p.start >= duration)
+            bad_usage("--push: a push at " + wb::trial::number_text(p.start) +
+                      " s is after the end of the run (--duration " +
+                      wb::trial::number_text(duration) + ")");
     pcfg.arm.wall_distance = cfg.wall.distance;
     pcfg.arm.wall_mu = cfg.wall.incline;
     // The same checks for a run and for --check: one rule set, before anything is opened.
@@ -435,8 +450,9 @@ int main(int argc, char** argv) {
         // The internal planner takes state messages from the publisher even without an LCM
         // URL: then they go to an in-process queue nobody reads.
         std::unique_ptr<lcm::LCM> lcm;
-        const bool need_lcm =
-            !lcm_url.empty() || planner_mode == "internal" || !event_log_path.empty();
+        // the summary's record is fed by the state publisher's hook: --summary needs it too
+        const bool need_lcm = !lcm_url.empty() || planner_mode == "internal" ||
+                              !event_log_path.empty() || !summary_path.empty();
         if (need_lcm) {
             lcm = std::make_unique<lcm::LCM>(lcm_url.empty() ? "memq://" : lcm_url);
             if (!lcm->good()) throw std::runtime_error("LCM: cannot open " + lcm_url);
@@ -506,20 +522,9 @@ int main(int argc, char** argv) {
         double next_progress = 1.0;
         try {
             while (sim.time() < duration - 1e-9) {
-                loop.tick();
-                if (pub) pub->on_step(sim);
-                if (out) out->on_step(sim);
-                if (stall_at >= 0 && sim.time() + 1e-9 >= stall_at) {
-                    std::fprintf(stderr, "wb-sim: fault injection: the plant stalls at t = %.3f "
-                                 "s for %.3f s (no SENSOR frame)\n", sim.time(), stall_for);
-                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
-                                      "plant_stall", "no SENSOR frame for " +
-                                      wb::trial::number_text(stall_for) + " s");
-                    std::this_thread::sleep_for(std::chrono::duration<double>(stall_for));
-                    stall_at = -1;
-                }
                 if (board_kill.node && !board_off_done && sim.time() + 1e-9 >= board_kill.off) {
-                    // the supervisor kills the process on this line (tools/trial/runner.py)
+                    // before the tick at T_OFF: that tick's SENSOR frame is the first it misses (the
+                    // supervisor kills the process on this line: tools/trial/runner.py)
                     std::fprintf(stderr, "wb-sim: fault injection: board %d power off at t = "
                                  "%.3f s\n", board_kill.node, sim.time());
                     plant->set_powered(board_kill.node, false);
@@ -552,6 +557,18 @@ int main(int argc, char** argv) {
                                       "board_power_on", "board " +
                                       std::to_string(board_kill.node) + " powered again");
                     board_on_done = true;
+                }
+                loop.tick();
+                if (pub) pub->on_step(sim);
+                if (out) out->on_step(sim);
+                if (stall_at >= 0 && sim.time() + 1e-9 >= stall_at) {
+                    std::fprintf(stderr, "wb-sim: fault injection: the plant stalls at t = %.3f "
+                                 "s for %.3f s (no SENSOR frame)\n", sim.time(), stall_for);
+                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
+                                      "plant_stall", "no SENSOR frame for " +
+                                      wb::trial::number_text(stall_for) + " s");
+                    std::this_thread::sleep_for(std::chrono::duration<double>(stall_for));
+                    stall_at = -1;
                 }
                 if (external && external->lost() && !planner_lost_published) {
                     std::fprintf(stderr, "wb-sim: at t = %.3f s: the planner process is gone "
@@ -621,6 +638,12 @@ int main(int argc, char** argv) {
         if (node)
             for (const std::string& e : node->record().master_events)
                 std::fprintf(stderr, "wb-sim: planner's master: %s\n", e.c_str());
+        // the summary line is the run's answer: one that did not reach stdout is an error
+        if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+            std::fprintf(stderr, "wb-sim: cannot write the summary line to stdout: %s\n",
+                         std::strerror(errno));
+            return 1;
+        }
         return rc;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "wb-sim: %s\n", e.what());

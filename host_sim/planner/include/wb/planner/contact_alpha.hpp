@@ -44,9 +44,10 @@ class ContactAlpha {
   // One cycle at sim time t with the measured URDF angles [ShSag, Elbj] and, when the robot
   // estimates it, the wall line in the shoulder frame now; returns the alpha to send. Call at
   // >= 200 Hz. sample_t: when the angles were measured (the older of the two joints' last
-  // telemetry; < 0: at t). The contact rules judge the hand's motion between measurements, on
-  // their own times: a cycle without a new measurement decides nothing (lost or late telemetry
-  // is not a hand that stopped).
+  // telemetry; < 0: at t; NaN: nothing measured yet, e.g. a board that never answered). The
+  // contact rules judge the hand's motion between measurements, on their own times: a cycle
+  // without a new measurement decides nothing (lost or late telemetry is not a hand that
+  // stopped, and rest angles nobody measured are not a hand either).
   double update(double t, const Vec2& urdf_angles, const WallMotion* wall = nullptr,
                 double sample_t = -1);
   // The planned hand position (shoulder frame); enables rule (a).
