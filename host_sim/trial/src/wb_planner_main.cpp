@@ -67,11 +67,17 @@ int main(int argc, char** argv) {
     wb::trial::set_help(app, "usage: wb-planner --lcm-url URL [options]",
                         "Exit status: 0 done, 1 run error, 2 usage.");
     app.add_option("--lcm-url", lcm_url, "LCM network (the simulation's)")->required();
-    app.add_option("--bus", bus_if, "robot bus")->capture_default_str();
+    app.add_option("--bus", bus_if, "robot bus (a SocketCAN interface name)")
+        ->capture_default_str()
+        ->check([](const std::string& v) {
+            return v.empty() || v.size() > 15 ? "an interface name has 1 to 15 characters"
+                                              : std::string();
+        });
     wb::trial::add_number(app, "--wall-distance", &cfg.arm.wall_distance, "L = rho of eq. 13 [m]");
     wb::trial::add_number(app, "--wall-incline", &cfg.arm.wall_mu, "mu of the wall line");
     wb::trial::add_number(app, "--idle-timeout", &idle_timeout,
-                          "give up after S wall seconds without a state [s]");
+                          "give up after S wall seconds without a state [s]")
+        ->check(wb::trial::number_in(0.0, 86400.0, true));
     app.add_option("--summary", summary_path, "the planner's trial summary JSON at exit");
     bool check_only = false;
     double exit_at = -1;
