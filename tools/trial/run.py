@@ -155,6 +155,9 @@ def vcan_only_settings(cfg: dict) -> list[str]:
     if cfg["faults"]["planner_kill_s"] >= 0:
         out.append("faults.planner_kill_s needs --transport vcan (in-process the planner is part "
                    "of the simulation process)")
+    if cfg["trial"]["board_stall_ms"] != trial_config.SCHEMA["trial"]["board_stall_ms"].default:
+        out.append("trial.board_stall_ms needs --transport vcan (it is the board processes' "
+                   "wall-clock backstop; in-process there are no board processes)")
     if cfg["faults"]["plant_stall_s"] >= 0:
         out.append("faults.plant_stall_s needs --transport vcan (in-process the boards stop with "
                    "the simulation: there is no wall clock to stall against)")
