@@ -45,3 +45,15 @@ foreach(backend float fixed)
   target_link_libraries(${exe} wb_board_${backend} wb_socketcan wb_stall)
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+
+# The bootloader core (firmware/boot), hardware-free: the flash protocol and the boot decision,
+# with the in-memory NOR flash the Linux bootloader process and the tests run it on.
+add_library(wb_boot STATIC boot/wb_boot.c boot/wb_boot_boards.c boot/wb_boot_memflash.c
+            boards/common/fw_crc32.c)
+target_include_directories(wb_boot PUBLIC boot boards boards/common)
+target_link_libraries(wb_boot PUBLIC wb_proto)
+target_compile_options(wb_boot PRIVATE -Wdouble-promotion -Wmissing-prototypes)
+# The Linux bootloader process: file-backed flash on SocketCAN (tests/flash, make flash).
+add_executable(wb-bootloader ports/linux/wb_bootloader.c)
+target_link_libraries(wb-bootloader wb_boot wb_socketcan)
+set_target_properties(wb-bootloader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

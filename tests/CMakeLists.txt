@@ -140,3 +140,8 @@ foreach(backend fixed float)
   target_include_directories(bench_step_host_${backend} PRIVATE bench)
   target_link_libraries(bench_step_host_${backend} ajc_core_${backend})
 endforeach()
+
+# The bootloader core on the host (firmware/boot): protocol, refusals, power cuts, malformed frames.
+add_executable(test_boot unit/test_boot.c)
+target_link_libraries(test_boot wb_boot wb_check)
+add_test(NAME boot_core COMMAND test_boot)
