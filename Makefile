@@ -14,6 +14,8 @@
 #                   trial's URL, else udpm://239.255.76.67:7667?ttl=0 (LCM_URL=... to choose)
 #   make replay     play a trial's LCM log on udpm://239.255.76.67:7667?ttl=0, where make spy
 #                   listens: TRIAL=trials/<folder> (its trial.lcmlog), SPEED=x (default 1), LCM_URL
+#   make flash      flash a joint board over CAN through its bootloader: NODE=1..4
+#                   IMAGE=build/firmware/images/<image>.bin BUS=can0|vcan0 (tools/flash --help)
 #   make setup      install the Debian packages and the Python venv (.venv)
 #   make clean      remove build/
 
@@ -36,12 +38,12 @@ REL := $(BUILD)/rel
 TRIAL_ENV := WB_BIN=$(REL)/bin WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
 
 .PHONY: all setup host firmware test bench fuzz hil hil-script sweep trial-build spy replay clean \
-	help
+	help flash
 
 all: host
 
 help:
-	@sed -n '2,18p' Makefile
+	@sed -n '2,20p' Makefile
 
 setup:
 	@bash tools/setup.sh
@@ -98,6 +100,15 @@ hil-script: setup
 fuzz: host
 	bash tests/fuzz/fuzz.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
 	bash tests/fuzz/fuzz_master.sh $(BUILD)/fuzz-long $(BUILD)/host/gen $(FUZZ_RUNS)
+
+# Flashing over CAN (firmware/boards/README.md "Flashing over CAN"); exit status as tools/flash.
+NODE ?=
+IMAGE ?=
+BUS ?=
+flash: setup
+	@test -n "$(NODE)" -a -n "$(IMAGE)" -a -n "$(BUS)" || \
+	    { echo "usage: make flash NODE=1..4 IMAGE=build/firmware/images/<image>.bin BUS=can0|vcan0" >&2; exit 1; }
+	@$(PY) tools/flash --node '$(NODE)' --bus '$(BUS)' $(FLASH_ARGS) '$(IMAGE)'
 
 clean:
 	rm -rf $(BUILD)

@@ -3,7 +3,8 @@
 
 The image header (firmware/boards/image_header.h is the reference; the table is repeated in
 HEADER_FIELDS below) sits at offset 0x200 from the image start, right after the vector table.
-The image is every loaded byte from the load address (0x08000000) to the end of the .data
+The image is every loaded byte from the load address (0x08004000 for an application, in the app
+slot after the bootloader; 0x08000000 for the bootloader) to the end of the .data
 initializers: exactly the .bin, the data records of the .hex, the PROGBITS sections of the .elf
 at their load addresses. Gaps (none in images built by boards.mk) read as 0xFF, the erased
 flash value, in all three formats.
@@ -40,7 +41,9 @@ MAGIC = 0x4A4F494E
 HEADER_VERSION = 1
 HEADER_OFFSET = 0x200
 HEADER_SIZE = 64
-LOAD_ADDRESS = 0x08000000
+LOAD_ADDRESS = 0x08000000  # flash start: where the bootloader image is linked
+APP_LOAD_ADDRESS = 0x08004000  # the app slot after the bootloader (firmware/boot/wb_boot_boards.h)
+LOAD_ADDRESSES = (LOAD_ADDRESS, APP_LOAD_ADDRESS)
 ERASED = 0xFF
 
 FLAG_STAMPED = 0x01
@@ -316,7 +319,14 @@ def load_image(path: str) -> Image:
         return _assemble(parse_ihex(text, path), path, kind)
     if not blob:
         raise ImageError(f"{path}: empty file")
-    return Image(path, "bin", LOAD_ADDRESS, bytearray(blob))
+    # A .bin carries no address: the header says where it was linked (an application in the app
+    # slot, the bootloader at the flash start); without a usable header, the flash start.
+    base = LOAD_ADDRESS
+    if len(blob) >= HEADER_OFFSET + HEADER_SIZE:
+        h = parse_header(blob)
+        if h["magic"] == MAGIC and h["load_address"] in LOAD_ADDRESSES:
+            base = h["load_address"]
+    return Image(path, "bin", base, bytearray(blob))
 
 
 def image_kind(path: str, blob: bytes | None = None) -> str:
@@ -374,9 +384,10 @@ def check(img: Image) -> tuple[bool, list[str], dict | None]:
     """Verification of one image. Returns (ok, messages, header or None)."""
     data = img.data
     where = f"{img.path}"
-    if img.base != LOAD_ADDRESS and img.kind != "bin":
+    if img.base not in LOAD_ADDRESSES and img.kind != "bin":
         return False, [f"{where}: load address mismatch: image starts at 0x{img.base:08x}, "
-                       f"expected 0x{LOAD_ADDRESS:08x}"], None
+                       f"expected 0x{LOAD_ADDRESS:08x} (bootloader) or 0x{APP_LOAD_ADDRESS:08x} "
+                       f"(application)"], None
     if len(data) < HEADER_OFFSET + HEADER_SIZE:
         return False, [f"{where}: truncated: {len(data)} bytes, too short to hold the "
                        f"{HEADER_SIZE}-byte image header at offset 0x{HEADER_OFFSET:x}"], None

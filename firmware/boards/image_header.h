@@ -3,7 +3,8 @@
  *
  * Placement: section .image_header, at FW_IMAGE_HEADER_OFFSET (0x200) from the image start,
  * right after the vector table (the linker scripts pad the vector table section to that offset
- * with 0xFF and assert the address). The image starts at the load address 0x0800 0000.
+ * with 0xFF and assert the address). The image starts at its load address: 0x0800 4000 for an
+ * application (the app slot), 0x0800 0000 for the bootloader.
  *
  * Byte layout (little-endian, 64 bytes; tools/fwimage.py has the same table):
  *   0x00 u32  magic            0x4A4F494E ("JOIN" read as a big-endian word; bytes 4E 49 4F 4A)
@@ -19,7 +20,7 @@
  *   0x11 u8   core_api_major   AJC_VERSION_MAJOR of the control core
  *   0x12 u8   core_api_minor   AJC_VERSION_MINOR
  *   0x13 u8   reserved         0
- *   0x14 u32  load_address     0x08000000
+ *   0x14 u32  load_address     0x08004000 (application), 0x08000000 (bootloader)
  *   0x18 u32  image_length     bytes of the image, from the load address to the end of the last
  *                              loaded byte (the .data initializers); = size of the .bin
  *   0x1C u32  crc32            CRC-32 (IEEE 802.3 / zlib) of the payload, see below
@@ -42,7 +43,13 @@
 #define FW_IMAGE_HEADER_VERSION 1u
 #define FW_IMAGE_HEADER_OFFSET 0x200u
 #define FW_IMAGE_HEADER_SIZE 64u
-#define FW_IMAGE_LOAD_ADDRESS 0x08000000u
+/* Where an application image is linked and runs: the app slot after the bootloader's sector 0
+ * (firmware/boot/wb_boot_boards.h, boards/README.md "Bootloader and flash layout"). The
+ * bootloader image itself is built with -DFW_IMAGE_LOAD_ADDRESS=0x08000000u. */
+#ifndef FW_IMAGE_LOAD_ADDRESS
+#define FW_IMAGE_LOAD_ADDRESS 0x08004000u
+#endif
+#define FW_BOOT_LOAD_ADDRESS 0x08000000u
 
 #define FW_IMAGE_FLAG_STAMPED 0x01u
 #define FW_IMAGE_FLAG_GIT_UNKNOWN 0x02u

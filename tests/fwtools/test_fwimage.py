@@ -302,7 +302,10 @@ int main(int argc, char **argv)
     static uint8_t buf[1 << 20];
     size_t n = fread(buf, 1, sizeof buf, f);
     fclose(f);
-    void *want = (void *)(uintptr_t)0x08000000u;
+    /* at the address the header names: the app slot 0x08004000, else the flash start */
+    uint32_t la = 0u;
+    if (n >= 0x218u) memcpy(&la, buf + 0x214, 4);
+    void *want = (void *)(uintptr_t)(la == 0x08004000u ? 0x08004000u : 0x08000000u);
     void *p = mmap(want, sizeof buf, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS |
                    MAP_FIXED_NOREPLACE, -1, 0);
     if (p != want) return 77;
@@ -335,7 +338,7 @@ def boot_check(tmp_path_factory):
         r = subprocess.run([str(exe), str(path), str(linked), str(flash), str(partno)],
                            capture_output=True, text=True)
         if r.returncode == 77:
-            pytest.skip("cannot map memory at 0x08000000 on this host")
+            pytest.skip("cannot map memory at the load address on this host")
         assert r.returncode == 0, r.stderr
         st, hdr, calc = r.stdout.split()
         return int(st), int(hdr, 16), int(calc, 16)

@@ -412,7 +412,7 @@ static void test_malformed_frames(void)
         } else if (kind == 1) {
             data_frame(g_img, IMG_LEN, (x >> 8) % 5000u, &f);
         } else { /* anything: random ID near the flash IDs, DLC, bytes */
-            f.id = 0x600u + ((x >> 8) % 0x30u);
+            f.id = WB_FLASH_CMD_ID_BASE + ((x >> 8) % 0x30u);
             f.dlc = (uint8_t)((x >> 16) % 9u);
             for (unsigned j = 0; j < 8; j++) {
                 x = x * 1664525u + 1013904223u;

@@ -6,7 +6,8 @@
  */
 MEMORY
 {
-    FLASH (rx) : ORIGIN = 0x08000000, LENGTH = 512K
+    /* the app slot, sectors 1-2 (sector 0 is the bootloader's: firmware/boot/stm32/boot.ld) */
+    FLASH (rx) : ORIGIN = 0x08004000, LENGTH = 32K
     STACK (rw) : ORIGIN = 0x20000000, LENGTH = 2K
     RAM (rw)   : ORIGIN = 0x20000800, LENGTH = 128K - 2K
 }

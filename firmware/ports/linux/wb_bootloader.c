@@ -5,8 +5,8 @@
  *   wb-bootloader --node N --board stm32f446re|stm32f205rb --flash FILE [--bus vcan0] [options]
  *
  * It runs exactly the bootloader core of the MCU images (firmware/boot/wb_boot.c) on a NOR
- * flash emulated over a MAP_SHARED mapping of FILE (wb_boot_memflash): each programmed word is
- * in the file the moment it is written, so a killed process leaves the flash as a power cut
+ * flash emulated in memory (wb_boot_memflash) and written through to FILE: each programmed word
+ * is in the file the moment it is written, so a killed process leaves the flash as a power cut
  * would, and the next start sees it. FILE is created erased (all 0xFF, the part's flash size)
  * when it does not exist; an existing file must have exactly that size.
  *
@@ -26,7 +26,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -76,8 +75,53 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* Maps FILE, creating it erased. Returns the mapping or NULL (message printed). */
-static uint8_t *map_flash(const char *path, uint32_t size)
+/* The flash file: read whole into a RAM image at start, every erase and program written
+ * through with pwrite at once. (Not mmap: MAP_SHARED fails on the 9p file system the QEMU guest
+ * of tools/vcan/vcan-run shares the host's files over.) */
+static uint8_t g_mem[0x80000];
+static wb_boot_flash g_flash_mem; /* the in-memory NOR flash the file mirrors */
+static int g_fd = -1;
+static wb_boot_memflash g_mf;
+
+static int write_through(uint32_t addr, uint32_t len)
+{
+    uint32_t off = addr - WB_BOOT_FLASH_BASE;
+    ssize_t n = pwrite(g_fd, g_mem + off, len, (off_t)off);
+    if (n != (ssize_t)len) {
+        fprintf(stderr, "wb-bootloader: flash file write at 0x%08x failed: %s\n", addr,
+                n < 0 ? strerror(errno) : "short write");
+        return -1;
+    }
+    return 0;
+}
+
+static int file_erase(void *ctx, uint32_t addr, uint32_t len)
+{
+    if (g_flash_mem.erase(ctx, addr, len) != 0) {
+        return -1;
+    }
+    /* write back every sector the erase touched (the slots are whole sectors) */
+    uint32_t start = WB_BOOT_FLASH_BASE;
+    for (unsigned s = 0; s < g_mf.board->nsectors; s++) {
+        uint32_t size = g_mf.board->sector_size[s];
+        if (start < addr + len && addr < start + size && write_through(start, size) != 0) {
+            return -1;
+        }
+        start += size;
+    }
+    return 0;
+}
+
+static int file_program(void *ctx, uint32_t addr, const uint8_t *data, uint32_t len)
+{
+    if (g_flash_mem.program(ctx, addr, data, len) != 0) {
+        return -1;
+    }
+    return write_through(addr, len);
+}
+
+/* Opens FILE (creating it erased) and loads it into g_mem. 0, or -1 with a message. */
+static int open_flash(const char *path, uint32_t size)
 {
     int fd = open(path, O_RDWR);
     if (fd < 0 && errno == ENOENT) {
@@ -85,48 +129,35 @@ static uint8_t *map_flash(const char *path, uint32_t size)
         char tmp[4096];
         if (snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid()) >= (int)sizeof tmp) {
             fprintf(stderr, "wb-bootloader: --flash: path too long\n");
-            return NULL;
+            return -1;
         }
         int t = open(tmp, O_RDWR | O_CREAT | O_EXCL, 0644);
         if (t < 0) {
             fprintf(stderr, "wb-bootloader: cannot create %s: %s\n", tmp, strerror(errno));
-            return NULL;
+            return -1;
         }
-        static uint8_t ff[4096];
-        memset(ff, 0xFF, sizeof ff);
-        for (uint32_t off = 0; off < size; off += sizeof ff) {
-            if (write(t, ff, sizeof ff) != (ssize_t)sizeof ff) {
-                fprintf(stderr, "wb-bootloader: cannot write %s: %s\n", tmp, strerror(errno));
-                close(t);
-                unlink(tmp);
-                return NULL;
-            }
-        }
-        if (fsync(t) != 0 || rename(tmp, path) != 0) {
+        memset(g_mem, 0xFF, size);
+        if (write(t, g_mem, size) != (ssize_t)size || fsync(t) != 0 || rename(tmp, path) != 0) {
             fprintf(stderr, "wb-bootloader: cannot create %s: %s\n", path, strerror(errno));
             close(t);
             unlink(tmp);
-            return NULL;
+            return -1;
         }
         fd = t;
     } else if (fd < 0) {
         fprintf(stderr, "wb-bootloader: cannot open %s: %s\n", path, strerror(errno));
-        return NULL;
+        return -1;
     }
     struct stat st;
-    if (fstat(fd, &st) != 0 || st.st_size != (off_t)size) {
+    if (fstat(fd, &st) != 0 || st.st_size != (off_t)size ||
+        pread(fd, g_mem, size, 0) != (ssize_t)size) {
         fprintf(stderr, "wb-bootloader: %s: size %lld, want %u (the board's flash size)\n", path,
                 (long long)st.st_size, size);
         close(fd);
-        return NULL;
+        return -1;
     }
-    void *m = mmap(NULL, size, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-    close(fd);
-    if (m == MAP_FAILED) {
-        fprintf(stderr, "wb-bootloader: cannot map %s: %s\n", path, strerror(errno));
-        return NULL;
-    }
-    return m;
+    g_fd = fd;
+    return 0;
 }
 
 static const char *start_name(wb_boot_start s)
@@ -198,14 +229,16 @@ int main(int argc, char **argv)
                 board_name);
         return 2;
     }
-    uint8_t *mem = map_flash(flash_path, bd->flash_size);
-    if (!mem) {
+    if (open_flash(flash_path, bd->flash_size) != 0) {
         return 1;
     }
     static wb_boot b;
-    wb_boot_memflash mf;
     wb_boot_flash flash;
-    wb_boot_memflash_bind(&mf, mem, bd, &flash);
+    wb_boot_memflash_bind(&g_mf, g_mem, bd, &g_flash_mem);
+    flash = g_flash_mem;
+    flash.erase = file_erase;
+    flash.program = file_program;
+    const uint8_t *mem = g_mem;
     wb_boot_config cfg;
     wb_boot_board_config(bd, (uint8_t)node, &cfg);
     wb_boot_init(&b, &cfg, &flash);
