@@ -145,3 +145,10 @@ endforeach()
 add_executable(test_boot unit/test_boot.c)
 target_link_libraries(test_boot wb_boot wb_check)
 add_test(NAME boot_core COMMAND test_boot)
+
+# Flashing over CAN on vcan (tests/flash): four Linux bootloader processes and tools/flash in
+# the vcan guest; needs the firmware images (make firmware) and wb-bootloader.
+add_test(NAME pytest_flash COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/flash)
+set_tests_properties(pytest_flash PROPERTIES
+  ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+  TIMEOUT 900)

@@ -395,6 +395,7 @@ def cmd_image(args) -> int:
         "target": {"board": args.board, "cpu": args.cpu},
         "backend": args.backend,
         "backend_id": h.get("backend"),
+        "role": args.role,
         "flash_bytes": sizes["flash"],
         "ram_bytes": sizes["ram"],
         "sizes": sizes,
@@ -441,6 +442,7 @@ def cmd_manifest(args) -> int:
             "target": r["target"],
             "backend": r["backend"],
             "backend_id": r["backend_id"],
+            "role": r.get("role", "application"),
             "flash_bytes": r["flash_bytes"],
             "ram_bytes": r["ram_bytes"],
             "stack_worst_bytes": r["stack_worst_bytes"],
@@ -478,7 +480,11 @@ def main(argv: list[str] | None = None) -> int:
     i.add_argument("--name", required=True)
     i.add_argument("--board", required=True)
     i.add_argument("--cpu", required=True)
-    i.add_argument("--backend", required=True)
+    i.add_argument("--backend", required=True,
+                   help="numeric backend of the image (of a bootloader: of the applications it "
+                        "accepts)")
+    i.add_argument("--role", choices=("application", "bootloader"), default="application",
+                   help="application (in the app slot) or bootloader (sector 0)")
     i.add_argument("--objdump", default="arm-none-eabi-objdump")
     i.add_argument("--entry", default="Reset_Handler", help="thread-mode entry point")
     i.add_argument("--isr", action="append", default=[], metavar="NAME:PRIO",

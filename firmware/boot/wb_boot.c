@@ -8,6 +8,19 @@
 
 #define HDR_END (FW_IMAGE_HEADER_OFFSET + FW_IMAGE_HEADER_SIZE)
 
+/* The flash calls. On the MCU the driver is bound at link time (WB_BOOT_STATIC_FLASH): direct
+ * calls keep the image's worst-case stack analysis (tools/fw_report.py) bounded, which refuses
+ * indirect calls. Everywhere else through the wb_boot_flash pointers. */
+#ifdef WB_BOOT_STATIC_FLASH
+#define FLASH_ERASE(b, a, n) wb_boot_port_erase((b)->flash.ctx, (a), (n))
+#define FLASH_PROGRAM(b, a, d, n) wb_boot_port_program((b)->flash.ctx, (a), (d), (n))
+#define FLASH_READ(b, a, d, n) wb_boot_port_read((b)->flash.ctx, (a), (d), (n))
+#else
+#define FLASH_ERASE(b, a, n) (b)->flash.erase((b)->flash.ctx, (a), (n))
+#define FLASH_PROGRAM(b, a, d, n) (b)->flash.program((b)->flash.ctx, (a), (d), (n))
+#define FLASH_READ(b, a, d, n) (b)->flash.read((b)->flash.ctx, (a), (d), (n))
+#endif
+
 static uint32_t round4(uint32_t n) { return (n + 3u) & ~3u; }
 
 void wb_boot_init(wb_boot *b, const wb_boot_config *cfg, const wb_boot_flash *flash)
@@ -47,7 +60,7 @@ static wb_boot_status check_header(const wb_boot *b, const fw_image_header *h, u
 
 static int read_header(wb_boot *b, uint32_t slot, fw_image_header *h)
 {
-    if (b->flash.read(b->flash.ctx, slot + FW_IMAGE_HEADER_OFFSET, b->buf, FW_IMAGE_HEADER_SIZE)) {
+    if (FLASH_READ(b, slot + FW_IMAGE_HEADER_OFFSET, b->buf, FW_IMAGE_HEADER_SIZE)) {
         return -1;
     }
     memcpy(h, b->buf, sizeof *h); /* both targets and the hosts are little-endian */
@@ -60,7 +73,7 @@ static int slot_crc(wb_boot *b, uint32_t slot, uint32_t len, uint32_t *crc)
     uint32_t c = FW_CRC32_INIT;
     for (uint32_t off = 0u; off < len; off += sizeof b->buf) { /* len <= app_size */
         uint32_t n = len - off < sizeof b->buf ? len - off : (uint32_t)sizeof b->buf;
-        if (b->flash.read(b->flash.ctx, slot + off, b->buf, n)) {
+        if (FLASH_READ(b, slot + off, b->buf, n)) {
             return -1;
         }
         for (uint32_t i = 0u; i < 4u; i++) {
@@ -98,14 +111,14 @@ wb_boot_status wb_boot_check_slot(wb_boot *b, uint32_t slot_addr, uint32_t *len_
 /* Copies the verified staging image into the app slot and checks it there. */
 static wb_boot_status commit(wb_boot *b, uint32_t len)
 {
-    if (b->flash.erase(b->flash.ctx, b->cfg.app_addr, b->cfg.app_size)) {
+    if (FLASH_ERASE(b, b->cfg.app_addr, b->cfg.app_size)) {
         return WB_BOOT_FLASH_ERROR;
     }
     uint32_t total = round4(len);
     for (uint32_t off = 0u; off < total; off += sizeof b->buf) { /* total <= app_size */
         uint32_t n = total - off < sizeof b->buf ? total - off : (uint32_t)sizeof b->buf;
-        if (b->flash.read(b->flash.ctx, b->cfg.stage_addr + off, b->buf, n) ||
-            b->flash.program(b->flash.ctx, b->cfg.app_addr + off, b->buf, n)) {
+        if (FLASH_READ(b, b->cfg.stage_addr + off, b->buf, n) ||
+            FLASH_PROGRAM(b, b->cfg.app_addr + off, b->buf, n)) {
             return WB_BOOT_FLASH_ERROR;
         }
     }
@@ -146,8 +159,8 @@ static wb_boot_status on_data(wb_boot *b, const int32_t raw[], uint32_t block)
                     (uint8_t)raw[WB_FLASH_DATA_FD_D2], (uint8_t)raw[WB_FLASH_DATA_FD_D3]};
     uint8_t back[4];
     uint32_t addr = b->cfg.stage_addr + block * 4u;
-    if (b->flash.program(b->flash.ctx, addr, w, 4u) ||
-        b->flash.read(b->flash.ctx, addr, back, 4u) || memcmp(w, back, 4u) != 0) {
+    if (FLASH_PROGRAM(b, addr, w, 4u) ||
+        FLASH_READ(b, addr, back, 4u) || memcmp(w, back, 4u) != 0) {
         b->state = WB_BOOT_SESSION;
         return WB_BOOT_FLASH_ERROR;
     }
@@ -192,7 +205,7 @@ static wb_boot_status on_cmd(wb_boot *b, uint32_t op, uint32_t arg, uint32_t *in
             return WB_BOOT_OUT_OF_RANGE;
         }
         b->state = WB_BOOT_SESSION;
-        if (b->flash.erase(b->flash.ctx, b->cfg.stage_addr, b->cfg.stage_size)) {
+        if (FLASH_ERASE(b, b->cfg.stage_addr, b->cfg.stage_size)) {
             return WB_BOOT_FLASH_ERROR;
         }
         b->state = WB_BOOT_RECEIVING;

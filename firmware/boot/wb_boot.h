@@ -42,6 +42,14 @@ typedef struct {
     void *ctx;
 } wb_boot_flash;
 
+#ifdef WB_BOOT_STATIC_FLASH
+/* The MCU port's driver, called directly (see wb_boot.c); the wb_boot_flash pointers are unused
+ * there except ctx. */
+int wb_boot_port_erase(void *ctx, uint32_t addr, uint32_t len);
+int wb_boot_port_program(void *ctx, uint32_t addr, const uint8_t *data, uint32_t len);
+int wb_boot_port_read(void *ctx, uint32_t addr, uint8_t *data, uint32_t len);
+#endif
+
 /* What this board is: the slots and the identity an image's header must name. */
 typedef struct {
     uint32_t app_addr;     /* app slot start = the load address images are linked for */

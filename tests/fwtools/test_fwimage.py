@@ -509,7 +509,7 @@ def test_real_images_pass_the_firmware_boot_check(boot_check):
 def test_real_images_float_check():
     for i in _manifest()["images"]:
         r = run(NOFLOAT, Path(FW_BUILD, i["elf"]))
-        if i["backend"] == "fixed":
+        if i["backend"] == "fixed" or i.get("role") == "bootloader":  # bootloaders: no float
             assert r.returncode == 0, r.stderr
         else:
             assert r.returncode == 1, "the float image must fail the no-float check"
