@@ -12,9 +12,9 @@ Scenarios, in one guest run (each guest boot costs seconds):
      damaged on the wire (rejected by the board for their CRC, sent again);
   2. the fixed image offered to the float board (node 1): refused; the old image still boots;
   3. a transfer to node 2 through `make flash`, its bootloader killed (SIGKILL) halfway; the
-     restarted bootloader boots the old image; then the transfer again, to the end.
-The tool runs in this process for the transfers (importing tools/flash: its start-up under the
-guest's TCG costs seconds each time) and as the `make flash` command line for scenario 3.
+     restarted bootloader boots the old image; then `make flash` again, to the end.
+The tool runs in this process for scenarios 1 and 2 (importing tools/flash: its start-up under
+the guest's TCG costs seconds each time) and as the `make flash` command line for scenario 3.
 """
 import importlib.machinery
 import importlib.util
@@ -210,9 +210,16 @@ def main():
     b = boot_line(start_bootloader(2, 0))
     check(b is not None and b["crc32"] == hdr["stm32f205rb"]["crc32"],
           f"node 2: restarted bootloader boots the old image ({b})")
-    p = start_bootloader(2, 30000)
-    st, res = flash_in_process(2, new_path, "--no-manifest")
-    check(st == 0, f"node 2: the transfer again, to the end ({res.get('error', 'ok')})")
+    p = start_bootloader(2, 300000)
+    reflash_json = os.path.join(OUT, "reflash.json")
+    env = dict(os.environ, FLASH_ARGS=f"--no-progress --ack-timeout 2 --json {reflash_json}")
+    mk = subprocess.run(["make", "--no-print-directory", "-C", ROOT, "flash", "NODE=2",
+                         f"IMAGE={new_path}", "BUS=vcan0"], env=env, capture_output=True,
+                        text=True, timeout=300)
+    with open(reflash_json) as f:
+        res = json.load(f)
+    check(mk.returncode == 0 and res.get("ok"),
+          f"node 2: make flash again, to the end (exit {mk.returncode}: {mk.stderr[-500:]})")
     b = boot_line(p)
     check(b is not None and b["crc32"] == new_crc and b["version"] != "",
           f"node 2: boots the new image ({b})")

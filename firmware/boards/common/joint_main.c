@@ -46,6 +46,7 @@
 #include "stm32_spi.h"
 #include "stm32_stack.h"
 #include "stm32_tim.h"
+#include "wb_can_gen.h"
 
 /* Hardware assignment (pins in board.h). */
 #define JOINT_TIM_CTRL STM32_TIM7
@@ -320,8 +321,16 @@ static void can_service(void)
             f.data[k] = rf.data[k];
         }
         stm32_irq_disable_all();
-        (void)wb_board_rx(&s_board, &f);
+        wb_reject r = wb_board_rx(&s_board, &f);
         stm32_irq_enable_all();
+        /* An accepted REBOOT (to this node or broadcast) resets the MCU, so that the bootloader
+         * runs and opens its ENTER window: how a flashing tool reaches it over CAN
+         * (boards/README.md, "Flashing over CAN"). The outputs go off with the reset. */
+        if (r == WB_OK && f.dlc >= 1u && f.data[0] == (uint8_t)WB_CMD_REBOOT &&
+            (f.id == WB_MODE_ID_BASE || f.id == WB_MODE_ID_BASE + JOINT_CAN_NODE_ID)) {
+            stm32_fault_safe_outputs();
+            stm32_system_reset();
+        }
     }
     for (uint32_t i = 0u; i < 3u && stm32_can_tx_free(STM32_CAN1); i++) {
         wb_can_frame t;
