@@ -48,6 +48,7 @@ all: images qemu-tests
 
 include $(FW)/boards/boards.mk
 include $(FW)/ports/qemu/qemu.mk
+include $(FW)/boot/boot_qemu.mk
 
 clean:
 	rm -rf $(BUILD)

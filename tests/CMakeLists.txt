@@ -9,6 +9,8 @@
 #   cppcheck     static analysis of the firmware, no findings allowed
 #   fuzz_*       libFuzzer on the board's and the master's frame handlers, invariants (short run)
 #   pytest_*     Python test suites (firmware image tools, vcan runner, lcm-spy, ...)
+#   boot_core    the bootloader core (firmware/boot): protocol, refusals, power cuts, bad frames;
+#                qemu_boot_* the same on the target instruction set; pytest_flash over vcan
 
 add_library(wb_check STATIC support/check.c)
 target_include_directories(wb_check PUBLIC support)
@@ -152,3 +154,15 @@ add_test(NAME pytest_flash COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOU
 set_tests_properties(pytest_flash PROPERTIES
   ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
   TIMEOUT 900)
+# The same bootloader core test on the target instruction set (firmware/boot/boot_qemu.mk).
+foreach(cpu m3 m4f)
+  if(cpu STREQUAL "m3")
+    set(machine mps2-an385)
+  else()
+    set(machine mps2-an386)
+  endif()
+  add_test(NAME qemu_boot_${cpu}
+           COMMAND ${QEMU_ARM} -M ${machine} -nographic -semihosting-config enable=on,target=native
+                   -kernel ${WB_FW_BUILD}/qemu/boot/test_boot-${cpu}.elf)
+  set_tests_properties(qemu_boot_${cpu} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -34,6 +34,8 @@ void wb_boot_board_config(const wb_boot_board *bd, uint8_t node, wb_boot_config 
     cfg->cpu_partno = bd->cpu_partno;
     cfg->backend = bd->backend;
     cfg->node = node;
-    /* strncpy's NUL padding is exactly the header's board field convention */
-    strncpy(cfg->board, bd->name, sizeof cfg->board);
+    /* the header's board field: the name NUL padded, not necessarily terminated at 12 chars */
+    for (unsigned i = 0u; i < sizeof cfg->board && bd->name[i] != '\0'; i++) {
+        cfg->board[i] = bd->name[i];
+    }
 }

@@ -51,7 +51,8 @@ static void make_image(uint8_t *img, uint32_t len, const wb_boot_board *bd, uint
     h.backend = backend;
     h.load_address = WB_BOOT_APP_ADDR;
     h.image_length = len;
-    strncpy(h.board, bd->name, sizeof h.board);
+    size_t n = strlen(bd->name);
+    memcpy(h.board, bd->name, n < sizeof h.board ? n : sizeof h.board); /* NUL padded */
     memcpy(img + FW_IMAGE_HEADER_OFFSET, &h, sizeof h);
     static const uint8_t zero4[4] = {0, 0, 0, 0};
     uint32_t c = fw_crc32_update(FW_CRC32_INIT, img, FW_IMAGE_CRC_FIELD_OFFSET);
