@@ -266,20 +266,23 @@ int main(void)
         if (start != WB_BOOT_START_STAY && !wb_boot_in_session(&s_boot) && ms >= BOOT_WINDOW_MS) {
             jump_to_app();
         }
+        /* The 3-deep hardware FIFO is emptied into the 16-frame ring before every frame is
+         * handled: the tool sends up to 8 blocks ahead (tools/flash --window), back to back. */
         (void)stm32_can_rx_service(STM32_CAN1, &s_rx, &s_can_stats, 6u);
         can_frame rf;
-        for (uint32_t i = 0u; i < CAN_RX_RING_SIZE && can_rx_ring_pop(&s_rx, &rf); i++) {
-            wb_can_frame f = {rf.id, rf.dlc, {0}};
-            for (uint32_t k = 0u; k < 8u; k++) {
-                f.data[k] = rf.data[k];
-            }
-            wb_can_frame ack;
-            if (!rf.ext && !rf.rtr && wb_boot_handle(&s_boot, &f, &ack)) {
-                send_ack(&ack);
-            }
-            if (wb_boot_boot_requested(&s_boot)) {
-                jump_to_app();
-            }
+        if (!can_rx_ring_pop(&s_rx, &rf)) {
+            continue;
+        }
+        wb_can_frame f = {rf.id, rf.dlc, {0}};
+        for (uint32_t k = 0u; k < 8u; k++) {
+            f.data[k] = rf.data[k];
+        }
+        wb_can_frame ack;
+        if (!rf.ext && !rf.rtr && wb_boot_handle(&s_boot, &f, &ack)) {
+            send_ack(&ack);
+        }
+        if (wb_boot_boot_requested(&s_boot)) {
+            jump_to_app();
         }
     }
 }
