@@ -11,10 +11,12 @@ Scenarios, in one guest run (each guest boot costs seconds):
      (nodes 1, 3: stm32f446re float; 2, 4: stm32f205rb fixed); node 1 with three blocks
      damaged on the wire (rejected by the board for their CRC, sent again);
   2. the fixed image offered to the float board (node 1): refused; the old image still boots;
-  3. a transfer to node 2 through `make flash`, its bootloader killed (SIGKILL) halfway; the
-     restarted bootloader boots the old image; then `make flash` again, to the end.
-The tool runs in this process for scenarios 1 and 2 (importing tools/flash: its start-up under
-the guest's TCG costs seconds each time) and as the `make flash` command line for scenario 3.
+  3. a transfer to node 2, its bootloader killed (SIGKILL) halfway; the restarted bootloader
+     boots the old image; then `make flash` again, to the end;
+  4. no board answering (exit 3), and an image damaged after the tool's file check refused by
+     the board's VERIFY (exit 5), the old image still booting.
+The tool runs in this process (importing tools/flash: its start-up under the guest's TCG costs
+seconds each time), and once as the `make flash` command line.
 """
 import importlib.machinery
 import importlib.util
@@ -25,6 +27,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 OUT, BIN, IMAGES = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -44,7 +47,13 @@ IMAGE_OF = {"stm32f446re": os.path.join(IMAGES, "stm32f446-float.bin"),
             "stm32f205rb": os.path.join(IMAGES, "stm32f205-fixed.bin")}
 BOOT_RE = re.compile(r"booting (\S+) (\d+\.\d+\.\d+) backend (\d+), (\d+) bytes, crc 0x([0-9a-f]{8})")
 
-results = {"checks": [], "failures": []}
+results = {"checks": [], "failures": [], "seconds": {}}
+T0 = time.monotonic()
+
+
+def lap(name):
+    """Wall time since the start, per scenario (the guest's TCG makes all of it slow)."""
+    results["seconds"][name] = round(time.monotonic() - T0, 1)
 
 
 def check(cond, what):
@@ -155,6 +164,7 @@ def main():
                   f"node 1: three damaged blocks rejected for their CRC and sent again ({res})")
         results["boards"][node] = res
 
+    lap("four boards")
     # 2. the fixed image on the float board: refused, the old one still boots
     p = start_bootloader(1, 30000)
     st, res = flash_in_process(1, IMAGE_OF["stm32f205rb"])
@@ -169,16 +179,20 @@ def main():
     check(b is not None and b["crc32"] == hdr["stm32f446re"]["crc32"],
           f"node 1: old image boots after the refusal ({b})")
 
-    # 3. kill the bootloader in the middle of a transfer (make flash), restart it
+    lap("wrong target")
+    # 3. kill the bootloader in the middle of a transfer, restart it, make flash to the end
     old = image_bytes(IMAGE_OF["stm32f205rb"])
     new_path = os.path.join(OUT, "stm32f205-fixed-next.bin")
     new_crc = variant(IMAGE_OF["stm32f205rb"], new_path)
     new = image_bytes(new_path)
-    p = start_bootloader(2, 300000)  # make flash runs the set-up step first: slow in TCG
-    env = dict(os.environ, FLASH_ARGS="--no-progress --ack-timeout 1 --retries 3")
-    mk = subprocess.Popen(["make", "--no-print-directory", "-C", ROOT, "flash", "NODE=2",
-                           f"IMAGE={new_path}", "BUS=vcan0"], env=env,
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = start_bootloader(2, 30000)
+    # The tool in a thread of this process (its start-up costs seconds in the guest), this
+    # thread watching the flash file.
+    outcome = {}
+    tool = threading.Thread(target=lambda: outcome.update(
+        zip(("status", "result"), flash_in_process(2, new_path, "--ack-timeout", "1",
+                                                   "--retries", "3"))))
+    tool.start()
     # The staging slot still holds the first transfer's image: wait for its erase (the new
     # transfer's ERASE), then for the block half-way to be written again.
     h = (len(new) // 2) & ~3
@@ -188,7 +202,7 @@ def main():
     killed_at = None
     erased = False
     end = time.monotonic() + 120
-    while time.monotonic() < end and mk.poll() is None:
+    while time.monotonic() < end and tool.is_alive():
         with open(flash_file(2), "rb") as f:
             f.seek(half)
             word = f.read(4)
@@ -200,22 +214,26 @@ def main():
                 killed_at = half - STAGE_OFF
                 break
         time.sleep(0.02)
-    out, _ = mk.communicate(timeout=120)
-    results["interrupted"] = {"killed_after_bytes": killed_at, "make_exit": mk.returncode,
-                              "output": out[-2000:]}
+    tool.join(timeout=120)
+    err = outcome.get("result", {}).get("error", "")
+    results["interrupted"] = {"killed_after_bytes": killed_at, "exit": outcome.get("status"),
+                              "error": err}
     check(killed_at is not None, "node 2: bootloader killed in the middle of the transfer")
-    check(mk.returncode != 0 and "stopped answering" in out,
-          f"node 2: make flash reports the board stopped answering (exit {mk.returncode})")
+    check(outcome.get("status") == 6 and "stopped answering" in err,
+          f"node 2: the tool reports the board stopped answering (exit {outcome.get('status')}: "
+          f"{err})")
     check(app_slot(2, len(old)) == old, "node 2: old image intact after the kill")
     b = boot_line(start_bootloader(2, 0))
     check(b is not None and b["crc32"] == hdr["stm32f205rb"]["crc32"],
           f"node 2: restarted bootloader boots the old image ({b})")
-    p = start_bootloader(2, 300000)
+    p = start_bootloader(2, 60000)
     reflash_json = os.path.join(OUT, "reflash.json")
     env = dict(os.environ, FLASH_ARGS=f"--no-progress --ack-timeout 2 --json {reflash_json}")
-    mk = subprocess.run(["make", "--no-print-directory", "-C", ROOT, "flash", "NODE=2",
-                         f"IMAGE={new_path}", "BUS=vcan0"], env=env, capture_output=True,
-                        text=True, timeout=300)
+    # -o setup: the set-up step ran on the host before this test; in the guest it would only
+    # ask dpkg about some 40 packages again, tens of seconds under TCG.
+    mk = subprocess.run(["make", "--no-print-directory", "-o", "setup", "-C", ROOT, "flash",
+                         "NODE=2", f"IMAGE={new_path}", "BUS=vcan0"], env=env,
+                        capture_output=True, text=True, timeout=300)
     with open(reflash_json) as f:
         res = json.load(f)
     check(mk.returncode == 0 and res.get("ok"),
@@ -226,6 +244,32 @@ def main():
     check(app_slot(2, len(new)) == new, "node 2: app slot equals the new image")
     results["reflash"] = res
 
+    lap("killed and repeated")
+    # 4. the tool's two other board-side errors: a node nobody answers on (node 4's bootloader
+    #    has booted and exited), and an image damaged after the tool's own file check (as if
+    #    in flight past the frame CRCs): the board's VERIFY refuses it, the old image stays
+    st, res = flash_in_process(4, IMAGE_OF["stm32f205rb"], "--enter-timeout", "1")
+    check(st == 3 and "no board answering" in res.get("error", ""),
+          f"node 4: no bootloader running: exit 3 ({st}: {res.get('error')})")
+    bad = bytearray(f446)
+    bad[9000] ^= 0x01
+    real_check = flashtool.check_image
+    flashtool.check_image = lambda path, use_manifest: (bytes(bad), hdr["stm32f446re"])
+    p = start_bootloader(3, 30000)
+    try:
+        st, res = flash_in_process(3, IMAGE_OF["stm32f446re"])
+    finally:
+        flashtool.check_image = real_check
+    check(st == 5 and "verify failed" in res.get("error", ""),
+          f"node 3: damaged image refused by VERIFY: exit 5 ({st}: {res.get('error')})")
+    p.send_signal(signal.SIGTERM)
+    p.wait()
+    b = boot_line(start_bootloader(3, 0))
+    check(b is not None and b["crc32"] == hdr["stm32f446re"]["crc32"],
+          f"node 3: old image boots after the failed verify ({b})")
+    check(app_slot(3, len(f446)) == f446, "node 3: app slot unchanged after the failed verify")
+
+    lap("no answer, verify failed")
     for node in (1, 2, 3, 4):
         shutil.copy(flash_file(node), os.path.join(OUT, f"node{node}.flash"))
     with open(os.path.join(OUT, "results.json"), "w") as f:

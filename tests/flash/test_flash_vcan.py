@@ -3,9 +3,10 @@ on machines whose kernel has no CAN, natively elsewhere).
 
 Checks: every check of the guest run (four boards flashed in sequence, three damaged blocks
 rejected and resent, the fixed image refused by the float board, a bootloader killed halfway
-through a `make flash` transfer and the old image booting after the restart, the transfer
-repeated to the end); here, once more, that each board's flash file holds the image it booted
-byte for byte at the app slot, and that the transfer figures are what the protocol predicts.
+through a transfer and the old image booting after the restart, the transfer repeated to the end
+with `make flash`, no board answering, a damaged image refused by the board's VERIFY); here,
+once more, that each board's flash file holds the image it booted byte for byte at the app slot,
+and that the transfer figures are what the protocol predicts.
 
 Needs the host build (wb-bootloader) and the firmware images (make firmware).
 """
@@ -45,7 +46,7 @@ def test_guest_checks_pass(run):
     r, out, results = run
     assert results is not None, f"no results ({r.returncode}):\n{r.stdout}\n{r.stderr}"
     assert results["failures"] == [], "\n".join(results["failures"]) + "\n" + r.stderr
-    assert len(results["checks"]) >= 20
+    assert len(results["checks"]) >= 27
     assert r.returncode == 0, r.stderr
 
 
