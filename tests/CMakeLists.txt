@@ -11,6 +11,8 @@
 #                SLCAN input, invariants (short run)
 #   pil_*        processor-in-the-loop: the SLCAN codec, the PIL bridge (pytest_pil: the trials)
 #   pytest_*     Python test suites (firmware image tools, vcan runner, lcm-spy, ...)
+#   boot_core    the bootloader core (firmware/boot): protocol, refusals, power cuts, bad frames;
+#                qemu_boot_* the same on the target instruction set; pytest_flash over vcan
 
 add_library(wb_check STATIC support/check.c)
 target_include_directories(wb_check PUBLIC support)
@@ -173,3 +175,27 @@ add_executable(test_pil_bridge pil/test_pil_bridge.cpp)
 target_link_libraries(test_pil_bridge wb_pil wb_pil_node_float GTest::gtest_main)
 add_test(NAME pil_bridge COMMAND test_pil_bridge)
 set_tests_properties(pil_bridge PROPERTIES TIMEOUT 60)
+
+# The bootloader core on the host (firmware/boot): protocol, refusals, power cuts, malformed frames.
+add_executable(test_boot unit/test_boot.c)
+target_link_libraries(test_boot wb_boot wb_check)
+add_test(NAME boot_core COMMAND test_boot)
+
+# Flashing over CAN on vcan (tests/flash): four Linux bootloader processes and tools/flash in
+# the vcan guest; needs the firmware images (make firmware) and wb-bootloader.
+add_test(NAME pytest_flash COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/flash)
+set_tests_properties(pytest_flash PROPERTIES
+  ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+  TIMEOUT 900)
+# The same bootloader core test on the target instruction set (firmware/boot/boot_qemu.mk).
+foreach(cpu m3 m4f)
+  if(cpu STREQUAL "m3")
+    set(machine mps2-an385)
+  else()
+    set(machine mps2-an386)
+  endif()
+  add_test(NAME qemu_boot_${cpu}
+           COMMAND ${QEMU_ARM} -M ${machine} -nographic -semihosting-config enable=on,target=native
+                   -kernel ${WB_FW_BUILD}/qemu/boot/test_boot-${cpu}.elf)
+  set_tests_properties(qemu_boot_${cpu} PROPERTIES TIMEOUT 300)
+endforeach()
