@@ -41,6 +41,7 @@ def trial_cfg(backend: str) -> dict:
     cfg = config.load(str(ROOT / "tools" / "scenarios" / "paper.toml"))
     cfg["trial"]["duration_s"] = DURATION_S
     cfg["trial"]["backend"] = backend
+    cfg["push"] = [p for p in cfg["push"] if p["start_s"] < DURATION_S]  # the first push only
     return cfg
 
 
