@@ -37,6 +37,9 @@ LCM_URL ?=
 TRIAL ?=
 SPEED ?=
 REL := $(BUILD)/rel
+# The user's values reach the recipes through the environment ("$$OUT"), never pasted into the
+# command line: a path with a space or a quote stays one argument.
+export SCENARIO TRANSPORT OUT LCM_URL TRIAL SPEED NODE IMAGE BUS
 TRIAL_ENV := WB_BIN=$(REL)/bin WB_FW_BUILD=$(BUILD)/firmware WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
 
 .PHONY: all setup host firmware test bench fuzz hil hil-script sweep trial-build spy replay clean \
@@ -80,8 +83,8 @@ trial-build: setup
 
 hil: trial-build
 	@$(if $(filter pil,$(TRANSPORT)),$(MAKE) --no-print-directory firmware)
-	@$(TRIAL_ENV) $(PY) -m tools.trial.run tools/scenarios/$(SCENARIO).toml \
-	    $(if $(TRANSPORT),--transport $(TRANSPORT)) $(if $(OUT),--out $(OUT))
+	@$(TRIAL_ENV) $(PY) -m tools.trial.run "tools/scenarios/$$SCENARIO.toml" \
+	    $${TRANSPORT:+--transport "$$TRANSPORT"} $${OUT:+--out "$$OUT"}
 
 sweep: trial-build
 	@$(TRIAL_ENV) $(PY) -m tools.trial.sweep $(SWEEP_ARGS)
@@ -90,11 +93,11 @@ sweep: trial-build
 spy: setup
 	@$(CMAKE_HOST) -B $(REL) -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
 	@cmake --build $(REL) -j $(JOBS) --target wb_lcmtypes_jar
-	@tools/spy.sh --jar $(REL)/lcmtypes/wallbrace_lcmtypes.jar $(if $(LCM_URL),--url '$(LCM_URL)')
+	@tools/spy.sh --jar $(REL)/lcmtypes/wallbrace_lcmtypes.jar $${LCM_URL:+--url "$$LCM_URL"}
 
 replay: setup
-	@tools/replay.sh $(if $(TRIAL),'$(TRIAL)') $(if $(SPEED),--speed '$(SPEED)') \
-	    $(if $(LCM_URL),--url '$(LCM_URL)')
+	@tools/replay.sh $${SPEED:+--speed "$$SPEED"} $${LCM_URL:+--url "$$LCM_URL"} \
+	    $${TRIAL:+-- "$$TRIAL"}
 
 hil-script: setup
 	@$(MAKE) --no-print-directory host
@@ -110,9 +113,9 @@ NODE ?=
 IMAGE ?=
 BUS ?=
 flash: setup
-	@test -n "$(NODE)" -a -n "$(IMAGE)" -a -n "$(BUS)" || \
+	@test -n "$$NODE" -a -n "$$IMAGE" -a -n "$$BUS" || \
 	    { echo "usage: make flash NODE=1..4 IMAGE=build/firmware/images/<image>.bin BUS=can0|vcan0" >&2; exit 1; }
-	@$(PY) tools/flash --node '$(NODE)' --bus '$(BUS)' $(FLASH_ARGS) '$(IMAGE)'
+	@$(PY) tools/flash --node "$$NODE" --bus "$$BUS" $(FLASH_ARGS) "$$IMAGE"
 
 clean:
 	rm -rf $(BUILD)
