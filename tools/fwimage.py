@@ -30,6 +30,7 @@ import argparse
 import json
 import os
 import shutil
+import stat
 import struct
 import subprocess
 import sys
@@ -301,8 +302,16 @@ def elf_symbols(blob: bytes, path: str) -> dict[str, tuple[int, int, int]]:
     return out
 
 
+MAX_IMAGE_BYTES = 16 << 20  # far above any flash here (512 KiB); an ELF with debug info fits
+
+
 def load_image(path: str) -> Image:
     try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):  # a device or a FIFO: not an image, and may not end
+            raise ImageError(f"{path}: not a regular file")
+        if st.st_size > MAX_IMAGE_BYTES:
+            raise ImageError(f"{path}: {st.st_size} bytes is not a firmware image")
         with open(path, "rb") as f:
             blob = f.read()
     except OSError as e:
@@ -443,7 +452,13 @@ def find_manifest(image_path: str) -> str | None:
     return None
 
 
+MANIFEST_FORMAT = 1  # what tools/fw_report.py writes
+
+
 def load_manifest(path: str) -> list[dict]:
+    if os.path.isdir(path):
+        raise ImageError(f"manifest {path}: is a folder (the manifest is build/firmware/"
+                         f"{MANIFEST_NAME})")
     try:
         with open(path, "rb") as f:
             data = json.loads(f.read().decode("utf-8"))
@@ -454,6 +469,9 @@ def load_manifest(path: str) -> list[dict]:
     images = data.get("images") if isinstance(data, dict) else None
     if not isinstance(images, list) or not all(isinstance(i, dict) for i in images):
         raise ImageError(f"manifest {path}: no 'images' list")
+    if data.get("format") != MANIFEST_FORMAT:
+        raise ImageError(f"manifest {path}: format {data.get('format')!r}, this tool reads "
+                         f"format {MANIFEST_FORMAT}")
     return images
 
 
@@ -509,6 +527,9 @@ def _manifest_for(args, path: str) -> str | None:
     if args.no_manifest:
         return None
     if args.manifest:
+        if os.path.isdir(args.manifest):
+            raise ImageError(f"--manifest {args.manifest}: is a folder (the manifest is "
+                             f"build/firmware/{MANIFEST_NAME})")
         if not os.path.isfile(args.manifest):
             raise ImageError(f"--manifest {args.manifest}: no such file")
         return args.manifest
@@ -564,6 +585,10 @@ def stamp_bytes(data: bytearray, sha: bytes, git_flags: int, fw_version: str | N
     if fw_version is not None and version_str(h) != fw_version:
         raise ImageError(f"{path}: header carries version {version_str(h)} but --fw-version is "
                          f"{fw_version}")
+    if h["flags"] & FLAG_STAMPED and h["image_length"] != len(data):
+        # stamping would bless a file cut or padded since it was stamped (verify then says OK)
+        raise ImageError(f"{path}: stamped for {h['image_length']} bytes but holds {len(data)}: "
+                         "cut or padded since; stamp the build's own image")
     h["image_length"] = len(data)
     h["git_sha1"] = sha
     h["flags"] = (h["flags"] & ~(FLAG_GIT_UNKNOWN | FLAG_GIT_DIRTY)) | FLAG_STAMPED | git_flags
@@ -574,20 +599,76 @@ def stamp_bytes(data: bytearray, sha: bytes, git_flags: int, fw_version: str | N
     return h
 
 
-def _write_atomic(path: str, blob: bytes) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".fwimage-")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(blob)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+class _Staged:
+    """The outputs of one command, written to temporary files beside their final names and
+    renamed only when all are written and checked: a failure leaves every output as it was."""
+
+    def __init__(self):
+        self.items: list[tuple[str, str]] = []  # (temporary, final)
+
+    def file(self, final: str) -> str:
+        d = os.path.dirname(os.path.abspath(final))
+        try:  # the same suffix: image_kind() of the temporary is the final's
+            fd, tmp = tempfile.mkstemp(dir=d, prefix=".fwimage-", suffix=os.path.splitext(final)[1])
+        except OSError as e:
+            raise ImageError(f"{final}: cannot write there: {e.strerror or e}") from None
+        os.close(fd)
+        self.items.append((tmp, final))
+        return tmp
+
+    def write(self, final: str, blob: bytes) -> str:
+        tmp = self.file(final)
+        try:
+            with open(tmp, "wb") as f:
+                f.write(blob)
+        except OSError as e:
+            raise ImageError(f"{final}: cannot write it: {e.strerror or e}") from None
+        return tmp
+
+    def commit(self) -> None:
+        for tmp, final in self.items:
+            try:
+                os.replace(tmp, final)
+            except OSError as e:
+                raise ImageError(f"{final}: cannot write it: {e.strerror or e}") from None
+        self.items = []
+
+    def discard(self) -> None:
+        for tmp, _ in self.items:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        self.items = []
+
+
+def _check_outputs(src: str, outputs: list[tuple[str, str | None]]) -> None:
+    """Before anything is written: no output is another output, no --bin/--hex is the input,
+    and each goes into an existing writable folder."""
+    seen: dict[str, str] = {}
+    rsrc = os.path.realpath(src)
+    for opt, p in outputs:
+        if not p:
+            continue
+        r = os.path.realpath(p)
+        if opt != "-o" and r == rsrc:
+            raise ImageError(f"{opt} {p}: is the input image, which it would overwrite")
+        if r in seen:
+            raise ImageError(f"{opt} {p}: the same file as {seen[r]}")
+        seen[r] = f"{opt} {p}"
+        if os.path.isdir(p):
+            raise ImageError(f"{opt} {p}: is a folder")
+        d = os.path.dirname(os.path.abspath(p))
+        if not os.path.isdir(d):
+            raise ImageError(f"{opt} {p}: {d} is not a folder")
+        if not os.access(d, os.W_OK | os.X_OK):
+            raise ImageError(f"{opt} {p}: {d} is not writable")
 
 
 def _resolve_git(args) -> tuple[bytes, int]:
+    if args.dirty and args.git_sha is None:
+        raise ImageError("--dirty goes with --git-sha (without it, git says whether the tree "
+                         "is dirty)")
+    if args.git_sha is None and not os.path.isdir(args.repo):
+        raise ImageError(f"--repo {args.repo}: not a folder")
     if args.git_sha is not None:
         s = args.git_sha.strip().lower()
         if s in ("", "none", "unknown"):
@@ -603,53 +684,58 @@ def cmd_stamp(args) -> int:
     src = args.image
     kind = image_kind(src)
     out = args.output or src
-    if kind == "elf":
-        with open(src, "rb") as f:
-            blob = bytearray(f.read())
-        img = load_image(src)
-        h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
-        # Patch the header bytes in the ELF file at the file offset of its section.
-        hdr_addr = img.base + HEADER_OFFSET
-        for s in elf_loaded(elf_sections(bytes(blob), src)):
-            if s.lma <= hdr_addr and hdr_addr + HEADER_SIZE <= s.lma + s.size:
-                o = s.offset + (hdr_addr - s.lma)
-                blob[o:o + HEADER_SIZE] = img.data[HEADER_OFFSET:HEADER_OFFSET + HEADER_SIZE]
-                break
-        else:
-            raise ImageError(f"{src}: no section holds the header at 0x{hdr_addr:08x}")
-        _write_atomic(out, bytes(blob))
-        derived = []
-        objcopy = args.objcopy or shutil.which("arm-none-eabi-objcopy")
-        for target, fmt in ((args.bin, "binary"), (args.hex, "ihex")):
-            if not target:
-                continue
-            if objcopy:
-                extra = ["--gap-fill", "0xff"] if fmt == "binary" else []
-                r = subprocess.run([objcopy, "-O", fmt, *extra, out, target],
-                                   capture_output=True, text=True)
-                if r.returncode != 0:
-                    raise ImageError(f"objcopy failed for {target}: {r.stderr.strip()}")
-            elif fmt == "binary":
-                _write_atomic(target, bytes(img.data))
+    _check_outputs(src, [("-o", out), ("--bin", args.bin), ("--hex", args.hex)])
+    objcopy = args.objcopy or shutil.which("arm-none-eabi-objcopy")
+    if args.objcopy and not shutil.which(args.objcopy):
+        raise ImageError(f"--objcopy {args.objcopy}: no such program")
+    staged = _Staged()
+    try:
+        if kind == "elf":
+            with open(src, "rb") as f:
+                blob = bytearray(f.read())
+            img = load_image(src)
+            h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
+            # Patch the header bytes in the ELF file at the file offset of its section.
+            hdr_addr = img.base + HEADER_OFFSET
+            for s in elf_loaded(elf_sections(bytes(blob), src)):
+                if s.lma <= hdr_addr and hdr_addr + HEADER_SIZE <= s.lma + s.size:
+                    o = s.offset + (hdr_addr - s.lma)
+                    blob[o:o + HEADER_SIZE] = img.data[HEADER_OFFSET:HEADER_OFFSET + HEADER_SIZE]
+                    break
             else:
-                _write_atomic(target, write_ihex(img.base, img.data).encode())
-            derived.append(target)
-        # All outputs must be the same image.
-        for p in [out, *derived]:
-            other = load_image(p)
-            if other.base != img.base or other.data != img.data:
-                raise ImageError(f"{p}: differs from the stamped image after conversion")
-    else:
-        img = load_image(src)
-        h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
-        if image_kind(out) == "hex":
-            _write_atomic(out, write_ihex(img.base, img.data).encode())
+                raise ImageError(f"{src}: no section holds the header at 0x{hdr_addr:08x}")
+            elf_tmp = staged.write(out, bytes(blob))
+            written = [(elf_tmp, out)]
+            for target, fmt in ((args.bin, "binary"), (args.hex, "ihex")):
+                if not target:
+                    continue
+                if objcopy:
+                    tmp = staged.file(target)
+                    extra = ["--gap-fill", "0xff"] if fmt == "binary" else []
+                    r = subprocess.run([objcopy, "-O", fmt, *extra, elf_tmp, tmp],
+                                       capture_output=True, text=True)
+                    if r.returncode != 0:
+                        raise ImageError(f"objcopy failed for {target}: {r.stderr.strip()}")
+                elif fmt == "binary":
+                    tmp = staged.write(target, bytes(img.data))
+                else:
+                    tmp = staged.write(target, write_ihex(img.base, img.data).encode())
+                written.append((tmp, target))
+            # All outputs must be the same image.
+            for tmp, final in written:
+                other = load_image(tmp)
+                if other.base != img.base or other.data != img.data:
+                    raise ImageError(f"{final}: differs from the stamped image after conversion")
         else:
-            _write_atomic(out, bytes(img.data))
-        for target, fmt in ((args.bin, "bin"), (args.hex, "hex")):
-            if target:
-                blob = bytes(img.data) if fmt == "bin" else write_ihex(img.base, img.data).encode()
-                _write_atomic(target, blob)
+            img = load_image(src)
+            h = stamp_bytes(img.data, sha, gflags, args.fw_version, src)
+            for target, fmt in ((out, image_kind(out)), (args.bin, "bin"), (args.hex, "hex")):
+                if target:
+                    staged.write(target, write_ihex(img.base, img.data).encode() if fmt == "hex"
+                                 else bytes(img.data))
+        staged.commit()
+    finally:
+        staged.discard()
     if not args.quiet:
         print(f"fwimage: stamped {out}: {h['image_length']} bytes, CRC 0x{h['crc32']:08x}, "
               f"v{version_str(h)}, git {git_hex(h)}"
@@ -814,10 +900,17 @@ def _manifest_options(sub: argparse.ArgumentParser) -> None:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        rc = args.func(args)
+        sys.stdout.flush()
+        return rc
     except ImageError as e:
         print(f"fwimage: error: {e}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        raise
+    except OSError as e:  # stdout on a full disk: the answer did not reach the caller
+        print(f"fwimage: error: cannot write the output: {e.strerror or e}", file=sys.stderr)
+        return EXIT_BAD
 
 
 if __name__ == "__main__":

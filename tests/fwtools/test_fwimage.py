@@ -513,3 +513,66 @@ def test_real_images_float_check():
             assert r.returncode == 0, r.stderr
         else:
             assert r.returncode == 1, "the float image must fail the no-float check"
+
+
+# --- stamp refuses what would destroy or mislead (hostile-input review) ---------------------
+
+
+def test_stamp_never_overwrites_its_input_or_writes_one_file_twice(tmp_path: Path):
+    p = tmp_path / "img.bin"
+    p.write_bytes(synthetic_image())
+    before = p.read_bytes()
+    r = run(FWIMAGE, "stamp", "--git-sha", SHA, p, "-o", tmp_path / "o.bin", "--bin", p)
+    assert r.returncode == 2 and "--bin" in r.stderr and "is the input image" in r.stderr
+    r = run(FWIMAGE, "stamp", "--git-sha", SHA, p, "-o", tmp_path / "o.bin",
+            "--bin", tmp_path / "x.bin", "--hex", tmp_path / "x.bin")
+    assert r.returncode == 2 and "the same file as --bin" in r.stderr
+    assert p.read_bytes() == before
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["img.bin"]  # nothing written
+
+
+def test_stamp_writes_nothing_when_an_output_cannot_be_written(tmp_path: Path):
+    p = tmp_path / "img.bin"
+    p.write_bytes(synthetic_image())
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for bad in (afile / "sub.bin", Path("/proc/wb-fwimage-test.bin")):
+        r = run(FWIMAGE, "stamp", "--git-sha", SHA, p, "-o", tmp_path / "o.bin", "--hex", bad)
+        assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+        assert not (tmp_path / "o.bin").exists()  # the -o output is not left half-done
+    assert not list(tmp_path.glob(".fwimage-*"))  # no temporary left either
+
+
+def test_stamp_refuses_a_stamped_image_cut_since(stamped_bin: Path, tmp_path: Path):
+    cut = tmp_path / "cut.bin"
+    cut.write_bytes(stamped_bin.read_bytes()[:2000])
+    r = run(FWIMAGE, "stamp", "--git-sha", SHA, cut)
+    assert r.returncode == 2 and "cut or padded since" in r.stderr
+    assert run(FWIMAGE, "verify", "--no-manifest", cut).returncode == 1  # still not OK
+    # the same length again (a new hash, say) is a fine re-stamp
+    assert run(FWIMAGE, "stamp", "--git-sha", "f" * 40, stamped_bin).returncode == 0
+
+
+def test_stamp_options_that_would_be_ignored_are_refused(tmp_path: Path):
+    p = tmp_path / "img.bin"
+    p.write_bytes(synthetic_image())
+    r = run(FWIMAGE, "stamp", "--dirty", p)
+    assert r.returncode == 2 and "--dirty goes with --git-sha" in r.stderr
+    r = run(FWIMAGE, "stamp", "--repo", tmp_path / "nope", p)
+    assert r.returncode == 2 and "not a folder" in r.stderr
+    r = run(FWIMAGE, "stamp", "--git-sha", SHA, "--objcopy", "/nonexistent-objcopy", p)
+    assert r.returncode == 2 and "no such program" in r.stderr
+
+
+def test_verify_refuses_a_device_and_a_foreign_manifest(stamped_bin: Path, tmp_path: Path):
+    link = tmp_path / "zero.bin"
+    link.symlink_to("/dev/zero")
+    r = subprocess.run([sys.executable, str(FWIMAGE), "verify", "--no-manifest", str(link)],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "not a regular file" in r.stderr
+    m = tmp_path / "manifest.json"
+    m.write_text(json.dumps({"format": 99, "images": []}))
+    r = run(FWIMAGE, "verify", "--manifest", m, stamped_bin)
+    assert r.returncode == 2 and "format 99" in r.stderr
+    r = run(FWIMAGE, "verify", "--manifest", tmp_path, stamped_bin)
+    assert r.returncode == 2 and "is a folder" in r.stderr
