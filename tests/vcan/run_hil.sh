@@ -37,7 +37,7 @@ mkdir -p "$out/stall"
 "$bin/armjoint-board" --node 1 --stall-ms 300 --stats "$out/stall/board.json" \
   2> "$out/stall/board.log" &
 sb=$!
-sleep 1 # the board binds its sockets first
+wait_board_up "$out/stall/board.log" # the board binds its sockets first
 "$bin/stall_master" --stall-ms 300 > "$out/stall/master.log" 2>&1
 echo $? > "$out/stall/rc"
 kill -TERM "$sb" 2> /dev/null
