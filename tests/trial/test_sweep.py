@@ -85,7 +85,9 @@ def test_failed_trial_is_recorded_and_counted(tmp_path):
     # a wb-sim that exits non-zero: a fake bin folder whose wb-sim is a failing script
     fake = tmp_path / "bin"
     fake.mkdir()
-    (fake / "wb-sim").write_text("#!/bin/sh\necho 'wb-sim: boom' >&2\nexit 3\n")
+    # (it accepts the command line: --check, asked once per wall before anything runs, is 0)
+    (fake / "wb-sim").write_text('#!/bin/sh\nfor a; do [ "$a" = --check ] && exit 0; done\n'
+                                 "echo 'wb-sim: boom' >&2\nexit 3\n")
     (fake / "wb-sim").chmod(0o755)
     out = tmp_path / "o"
     r = subprocess.run([sys.executable, "-m", "tools.trial.sweep", "--impulses", "2",

@@ -60,15 +60,16 @@ import importlib
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
 import time
-import tomllib
 from pathlib import Path
 
 from . import config as trial_config
-from . import runner
+from . import paths, runner
+from .run import vcan_only_settings
 
 ROOT = runner.ROOT
 DEFAULT_BASE = ROOT / "tools" / "scenarios" / "paper.toml"
@@ -88,57 +89,102 @@ class UsageError(ValueError):
 
 # ---------------------------------------------------------------------------- options
 
-def parse_grid(text: str, option: str = "--impulses") -> list[float]:
-    """'2:40:2,15,17' -> sorted unique values; STOP included; rounded to 1e-9."""
-    vals: list[float] = []
+# Numbers on the command line are JSON numbers (as in the configs and the programs' options):
+# no '1_0', 'nan', 'inf', '0x10', '.5' or '5.'; ASCII digits only.
+NUMBER = re.compile(r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?")
+INTEGER = re.compile(r"[0-9]+")
+MIN_STEP_NS = 1e-6  # grid and --refine steps: impulses are kept to 1e-9 N s, so counts are exact
+DEFAULT_MAX_TRIALS = 5000
+MAX_TRIALS_CEILING = 1_000_000  # every task is planned in memory before the first one runs
+MAX_TIMEOUT_S = 86400.0
+JOBS_PER_CPU = 4  # --jobs at most this many per CPU: each job is a wb-sim process
+
+
+def parse_number(text: str, option: str) -> float:
+    """A JSON number, finite (UsageError naming the option otherwise)."""
+    t = text.strip()
+    if not NUMBER.fullmatch(t):
+        raise UsageError(f"{option}: {text!r} is not a number (expected e.g. 2, 0.5, 1e-3)")
+    v = float(t)
+    if not math.isfinite(v):
+        raise UsageError(f"{option}: {text!r} is not finite")
+    return v
+
+
+def parse_int(text: str, option: str) -> int:
+    if not INTEGER.fullmatch(text.strip()):
+        raise UsageError(f"{option}: {text!r} is not a whole number >= 0")
+    return int(text)
+
+
+def _count(n: float) -> str:
+    return f"{n:,.0f}" if n < 1e12 else f"{n:.3g}" if math.isfinite(n) else "uncountably many"
+
+
+def plan_size_error(option: str, trials: float, detail: str, cap: int) -> UsageError:
+    n = _count(trials)
+    return UsageError(f"{option}: {n} trials planned ({detail}), more than --max-trials {cap:,}: "
+                      f"raise --max-trials (at most {MAX_TRIALS_CEILING:,}) or plan fewer")
+
+
+def parse_grid(text: str, option: str = "--impulses", walls: int = 1,
+               max_trials: int = DEFAULT_MAX_TRIALS) -> list[float]:
+    """'2:40:2,15,17' -> sorted unique values; STOP included; rounded to 1e-9.
+
+    Every range is counted before it is built: a grid of more than max_trials trials (2 per
+    impulse and wall) is refused, however it is written."""
+    limit = max_trials // (2 * walls)  # impulses
+    def too_many(n: float) -> UsageError:
+        what = f"at least {_count(n)}"
+        return plan_size_error(option, 2 * walls * n,
+                               f"{what} impulses x {walls} wall(s) x 2 strategies", max_trials)
+    vals: set[float] = set()
     for part in (p.strip() for p in text.split(",")):
         if not part:
             continue
-        try:
-            if ":" in part:
-                bits = part.split(":")
-                if len(bits) != 3:
-                    raise UsageError(f"{option}: {part!r} is not START:STOP:STEP")
-                a, b, s = (float(x) for x in bits)
-                if not all(math.isfinite(x) for x in (a, b, s)):
-                    raise UsageError(f"{option}: {part!r} is not finite")
-                if s <= 0:
-                    raise UsageError(f"{option}: step of {part!r} must be positive")
-                n = math.floor((b - a) / s + 1e-9)
-                vals += [a + i * s for i in range(n + 1)]
-            else:
-                v = float(part)
-                if not math.isfinite(v):
-                    raise UsageError(f"{option}: {part!r} is not finite")
-                vals.append(v)
-        except ValueError as e:
-            if isinstance(e, UsageError):
-                raise
-            raise UsageError(f"{option}: {part!r} is not a number or START:STOP:STEP") from None
-    vals = sorted({round(v, 9) for v in vals})
+        if ":" in part:
+            bits = part.split(":")
+            if len(bits) != 3:
+                raise UsageError(f"{option}: {part!r} is not START:STOP:STEP")
+            a, b, s = (parse_number(x, f"{option} {part!r}") for x in bits)
+            if s <= 0:
+                raise UsageError(f"{option}: step of {part!r} must be positive")
+            if s < MIN_STEP_NS:
+                raise UsageError(f"{option}: step of {part!r} is below {MIN_STEP_NS:g} N s")
+            q = (b - a) / s  # finite: |b - a| <= 2 * 1.8e308 / 1e-6 may still overflow
+            if not math.isfinite(q) or q + 1 > limit:
+                raise too_many(q + 1)
+            n = math.floor(q + 1e-9)
+            vals.update(round(a + i * s, 9) for i in range(n + 1))
+        else:
+            vals.add(round(parse_number(part, option), 9))
+        if len(vals) > limit:
+            raise too_many(len(vals))
     if not vals:
         raise UsageError(f"{option}: the grid {text!r} is empty")
-    neg = [v for v in vals if v < 0]
-    if neg:
-        raise UsageError(f"{option}: negative impulse {neg[0]:g} N s (impulses are >= 0)")
-    return vals
+    out = sorted(vals)
+    if out[0] < 0:
+        raise UsageError(f"{option}: negative impulse {out[0]:g} N s (impulses are >= 0)")
+    return out
 
 
 def parse_walls(text: str) -> list[float]:
     vals = []
     for part in (p.strip() for p in text.split(",")):
-        if not part:
-            continue
-        try:
-            v = float(part)
-        except ValueError:
-            raise UsageError(f"--walls: {part!r} is not a number") from None
-        if not math.isfinite(v):
-            raise UsageError(f"--walls: {part!r} is not finite")
-        vals.append(round(v, 9))
+        if part:
+            vals.append(round(parse_number(part, "--walls"), 9))
     if not vals:
         raise UsageError(f"--walls: {text!r} names no wall distance")
     return sorted(set(vals))
+
+
+def refine_bound(impulses: list[float], walls: int, step: float) -> tuple[int, float]:
+    """(the most trials --refine STEP can add, the widest gap it may fill): survival changes
+    between two neighbours of the grid (or between 0 and the first impulse); per wall each
+    strategy fills one such gap with its impulses, each run by both strategies."""
+    gap = max([impulses[0]] + [b - a for a, b in zip(impulses, impulses[1:])])
+    per_gap = max(0, math.floor(gap / step - 1e-9))
+    return walls * 2 * per_gap * 2, gap
 
 
 def _option_of(msg: str) -> str:
@@ -153,13 +199,16 @@ def _option_of(msg: str) -> str:
         return "--push-duration"
     if msg.startswith("trial.duration_s") or msg.startswith("push[0].start_s"):
         return "--duration"
+    if msg.startswith("push"):
+        return "--impulses / --push-duration"
     return "--base"
 
 
-def make_config(base_raw: dict, wall: float, x_star: float, impulse: float, push_s: float,
+def make_config(base: dict, wall: float, x_star: float, impulse: float, push_s: float,
                 arms: bool, duration: float | None, point: str = "both_shoulders") -> dict:
-    """The expanded config of one trial (ConfigError if out of the schema)."""
-    raw = copy.deepcopy(base_raw)
+    """The expanded config of one trial (ConfigError if out of the schema). `base` is the
+    expanded base config (config.load: expanding it again changes nothing)."""
+    raw = copy.deepcopy(base)
     raw.setdefault("trial", {})
     if duration is not None:
         raw["trial"]["duration_s"] = duration
@@ -172,24 +221,76 @@ def make_config(base_raw: dict, wall: float, x_star: float, impulse: float, push
     return trial_config.expand(raw)
 
 
-def plan(base_raw: dict, base_cfg: dict, walls, impulses, push_s, duration,
+def trial_args(cfg: dict) -> list[str]:
+    """wb-sim's options of one in-process trial: the trial, the planner and the base's faults
+    that exist in-process (frame loss, a board's power); vcan-only ones are refused
+    (check_base)."""
+    return (runner.sim_args(cfg) + runner.planner_args(cfg) + runner.board_kill_args(cfg)
+            + runner.fault_args(cfg))
+
+
+def check_base(base: dict) -> None:
+    """UsageError for what the base sets that an in-process trial cannot do."""
+    bad = vcan_only_settings(base)
+    if bad:
+        raise UsageError(f"--base: the sweep runs in-process trials: {bad[0]}")
+
+
+def plan(base: dict, walls, impulses, push_s, duration,
          point: str = "both_shoulders") -> list[dict]:
     """Every trial's task (argv and identity), checking every config first."""
-    x_star = base_cfg["trigger"]["x_star_m"]  # eq. 1 as the base states it, at every L
+    x_star = base["trigger"]["x_star_m"]  # eq. 1 as the base states it, at every L
     tasks = []
     for L in walls:
         for J in impulses:
             for arms, strat in STRATEGIES:
                 try:
-                    cfg = make_config(base_raw, L, x_star, J, push_s, arms, duration, point)
+                    cfg = make_config(base, L, x_star, J, push_s, arms, duration, point)
                 except trial_config.ConfigError as e:
                     raise UsageError(f"{_option_of(str(e))}: L = {L:g} m, J = {J:g} N s: "
                                      f"{e}") from None
                 tasks.append({"wall_m": L, "x_star_m": x_star, "impulse_Ns": J,
                               "force_N": J / push_s, "arms": arms, "strategy": strat,
                               "theta_th_rad": trial_config.theta_threshold(cfg),
-                              "args": runner.sim_args(cfg) + runner.planner_args(cfg)})
+                              "args": trial_args(cfg)})
     return tasks
+
+
+def sim_argv(task: dict, summary: Path) -> list[str]:
+    """The wb-sim command line of a trial (run_trial runs it, check_walls checks it)."""
+    return [str(Path(task["bin"]) / "wb-sim"), "--planner", "internal", "--transport",
+            "inproc", "--quiet", "--summary", str(summary)] + task["args"]
+
+
+class CheckFailed(RuntimeError):
+    """wb-sim --check could not answer (not a refusal): exit status 1."""
+
+
+def check_walls(tasks: list[dict]) -> None:
+    """Asks wb-sim (--check: its own rules; nothing opened, started or written) whether it
+    accepts the sweep's command line, once per wall distance (what the schema cannot see, such
+    as x* < L). UsageError naming the option for a refusal, CheckFailed otherwise."""
+    seen = set()
+    for t in tasks:
+        if t["wall_m"] in seen:
+            continue
+        seen.add(t["wall_m"])
+        argv = sim_argv(t, Path(tempfile.gettempdir()) / "wb-sweep-check.json") + ["--check"]
+        try:
+            r = subprocess.run(argv, capture_output=True, text=True, stdin=subprocess.DEVNULL,
+                               timeout=60)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            raise CheckFailed(f"wb-sim --check: {e}") from None
+        if r.returncode == 0:
+            continue
+        msg = (r.stderr.strip() or r.stdout.strip() or f"exit status {r.returncode}")
+        msg = msg.splitlines()[-1].removeprefix("wb-sim: ").split(" (see wb-sim --help)")[0]
+        if r.returncode != 2:
+            raise CheckFailed(f"wb-sim --check failed (exit status {r.returncode}): {msg}")
+        opt = msg.split(":")[0].split("=")[0].strip()
+        field = runner.OPTION_FIELDS.get(opt)
+        raise UsageError(f"{_option_of(field) if field else '--base'}: L = {t['wall_m']:g} m: "
+                         f"wb-sim refuses it: {msg}")
 
 
 # ---------------------------------------------------------------------------- the task
@@ -207,8 +308,7 @@ def run_trial(task: dict) -> dict:
                trigger_time_s=None, contact_right_s=None, contact_left_s=None, error=None)
     with tempfile.TemporaryDirectory(prefix="wb-sweep-") as d:
         summary = Path(d) / "summary.json"
-        argv = [str(Path(task["bin"]) / "wb-sim"), "--planner", "internal", "--transport",
-                "inproc", "--quiet", "--summary", str(summary)] + task["args"]
+        argv = sim_argv(task, summary)
         try:
             r = subprocess.run(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, timeout=task["timeout_s"])
@@ -291,7 +391,7 @@ class LocalPool:
 
 
 class DaskPool:
-    def __init__(self, address: str, jobs: int):
+    def __init__(self, address: str, jobs: int, connect_timeout_s: float = 10.0):
         import logging
 
         from distributed import Client, LocalCluster
@@ -302,7 +402,8 @@ class DaskPool:
             self.client = Client(self.cluster)
             self.where = f"Dask LocalCluster, {jobs} workers"
         else:
-            self.client = Client(address)
+            # ValueError: an address distributed cannot parse; OSError: nobody answered
+            self.client = Client(address, timeout=connect_timeout_s)
             n = len(self.client.scheduler_info().get("workers", {}))
             self.where = f"Dask cluster {address}, {n} workers"
 
@@ -440,7 +541,12 @@ def read_csv(path: Path) -> list[dict]:
     return out
 
 
-def plot(path: Path, results: list[dict], per_wall: dict, push_s: float) -> None:
+POINT_WORDS = {"both_shoulders": "both shoulders", "right_shoulder": "right shoulder",
+               "left_shoulder": "left shoulder", "trunk": "trunk"}
+
+
+def plot(path: Path, results: list[dict], per_wall: dict, push_s: float,
+         point: str = "both_shoulders") -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -475,7 +581,7 @@ def plot(path: Path, results: list[dict], per_wall: dict, push_s: float) -> None
         ax.set_ylim(-0.15, 1.15)
         ax.grid(alpha=0.3)
         ax.legend(loc="center right", fontsize=8)
-    axes[-1, 0].set_xlabel(f"push impulse J [N s] (both shoulders, {push_s:g} s, "
+    axes[-1, 0].set_xlabel(f"push impulse J [N s] ({POINT_WORDS[point]}, {push_s:g} s, "
                            f"force J / {push_s:g} s)")
     fig.suptitle("Push survival: arms on the wall vs stabilizer only "
                  "(dotted: largest survived impulse;\nlines offset by +-0.02 for visibility)", fontsize=10)
@@ -484,24 +590,31 @@ def plot(path: Path, results: list[dict], per_wall: dict, push_s: float) -> None
     plt.close(fig)
 
 
-def refine_tasks(results, tasks, step, make_task) -> list[dict]:
+def refine_tasks(results, tasks, step, make_task, max_new: int | None = None) -> list[dict]:
     """The impulses at `step` strictly between each strategy's largest survived impulse and
     the next grid impulse (where survival changes), for both strategies (the comparison stays
-    on one grid)."""
+    on one grid). Counted before anything is built: more than max_new new trials is a
+    UsageError (main bounds it beforehand with refine_bound, so this is a backstop)."""
     done = {(t["wall_m"], t["impulse_Ns"]) for t in tasks}
-    extra = set()
     walls = sorted({t["wall_m"] for t in tasks})
+    gaps = []
     for L, e in summarize(results, walls).items():
         for _, strat in STRATEGIES:
             lo, hi = e[strat]["largest_survived_Ns"], e[strat]["first_fell_Ns"]
             if hi is None:
                 continue
             lo = 0.0 if lo is None else lo
-            n = math.floor((hi - lo) / step - 1e-9)
-            for i in range(1, n + 1):
-                J = round(lo + i * step, 9)
-                if lo < J < hi and (e["wall_m"], J) not in done:
-                    extra.add((e["wall_m"], J))
+            gaps.append((e["wall_m"], lo, hi, math.floor((hi - lo) / step - 1e-9)))
+    n_new = 2 * sum(max(0, n) for *_, n in gaps)
+    if max_new is not None and n_new > max_new:
+        raise UsageError(f"--refine: {n_new:,} more trials, above the {max_new:,} --max-trials "
+                         "leaves")
+    extra = set()
+    for L, lo, hi, n in gaps:
+        for i in range(1, n + 1):
+            J = round(lo + i * step, 9)
+            if lo < J < hi and (L, J) not in done:
+                extra.add((L, J))
     return [t for (L, J) in sorted(extra) for t in make_task(L, J)]
 
 
@@ -512,13 +625,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools.trial.sweep", description=doc[0],
                                  epilog="\n\n".join(doc[2:]),
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    # Numbers are taken as strings and parsed strictly (parse_number), not by float()/int().
     ap.add_argument("--base", default=str(DEFAULT_BASE), metavar="CONFIG",
                     help="base scenario (default tools/scenarios/paper.toml); its pushes are "
                          "replaced by the sweep's one push")
     ap.add_argument("--impulses", default="4:40:2", metavar="GRID",
                     help="push impulses in N s: values and START:STOP:STEP ranges, "
                          "comma-separated (default 4:40:2)")
-    ap.add_argument("--push-duration", type=float, default=0.2, metavar="S",
+    ap.add_argument("--push-duration", default="0.2", metavar="S",
                     help="push duration in s (default 0.2); force = J / duration")
     ap.add_argument("--walls", default="0.3", metavar="L[,L...]",
                     help="wall distances in m (default 0.3); eq. 1 keeps the base's x* "
@@ -526,23 +640,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--point", default="both_shoulders",
                     choices=("both_shoulders", "right_shoulder", "left_shoulder", "trunk"),
                     help="where the push is applied (default both_shoulders)")
-    ap.add_argument("--duration", type=float, default=3.0, metavar="S",
+    ap.add_argument("--duration", default="3", metavar="S",
                     help="simulated seconds per trial (default 3; a fallen trial ends "
                          "trial.stop_after_fall_s after the fall)")
-    ap.add_argument("--refine", type=float, default=None, metavar="STEP",
-                    help="second pass at STEP N s where survival changes (default: none)")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+    ap.add_argument("--refine", default=None, metavar="STEP",
+                    help="second pass at STEP N s where survival changes (default: none; "
+                         f"STEP >= {MIN_STEP_NS:g}; what it can add counts in --max-trials)")
+    ap.add_argument("--max-trials", default=str(DEFAULT_MAX_TRIALS), metavar="N",
+                    help=f"refuse a sweep that plans more trials than this (default "
+                         f"{DEFAULT_MAX_TRIALS}, at most {MAX_TRIALS_CEILING}), --refine's "
+                         "worst case included")
+    ap.add_argument("--jobs", default=str(os.cpu_count() or 1), metavar="N",
                     help="parallel trials: pool processes or LocalCluster workers "
-                         "(default: the number of CPUs)")
+                         f"(default: the number of CPUs; at most {JOBS_PER_CPU} per CPU)")
     ap.add_argument("--cluster", metavar="ADDRESS",
                     help="run on a Dask distributed cluster (scheduler address, e.g. "
                          "tcp://host:8786; 'local': a LocalCluster in-process). Dask only, "
                          "no Ray")
+    ap.add_argument("--connect-timeout", default="10", metavar="S",
+                    help="seconds to wait for the --cluster scheduler (default 10)")
     ap.add_argument("--out", metavar="DIR", help="output folder (default "
                     "sweeps/<base name>-<date>-<time>)")
     ap.add_argument("--force", action="store_true", help="overwrite the results in --out")
-    ap.add_argument("--timeout", type=float, default=600.0, metavar="S",
-                    help="wall seconds one trial may take (default 600)")
+    ap.add_argument("--timeout", default="600", metavar="S",
+                    help=f"wall seconds one trial may take (default 600, at most "
+                         f"{MAX_TIMEOUT_S:g})")
     ap.add_argument("--quiet", action="store_true", help="no progress bar or messages "
                     "(the result lines are still printed)")
     args = ap.parse_args(argv)
@@ -555,73 +677,125 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sweep: {msg}", file=sys.stderr)
         return 2
 
-    # ---- everything checked before anything runs
+    # ---- everything checked before anything runs or is created
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     try:
-        impulses = parse_grid(args.impulses)
+        cap = parse_int(args.max_trials, "--max-trials")
+        if not 2 <= cap <= MAX_TRIALS_CEILING:
+            raise UsageError(f"--max-trials: {cap} is not in 2..{MAX_TRIALS_CEILING:,} (every "
+                             "trial is planned in memory before the first runs)")
         walls = parse_walls(args.walls)
-        if not (math.isfinite(args.push_duration) and args.push_duration > 0):
-            raise UsageError(f"--push-duration: {args.push_duration} must be positive")
-        if not (math.isfinite(args.duration) and args.duration > PUSH_START_S):
-            raise UsageError(f"--duration: {args.duration} s must be after the push start "
+        if 2 * len(walls) > cap:
+            raise plan_size_error("--walls", 2 * len(walls), f"{len(walls)} wall(s) x at least "
+                                  "1 impulse x 2 strategies", cap)
+        impulses = parse_grid(args.impulses, walls=len(walls), max_trials=cap)
+        n_trials = 2 * len(walls) * len(impulses)
+        push_s = parse_number(args.push_duration, "--push-duration")
+        if push_s <= 0:
+            raise UsageError(f"--push-duration: {push_s:g} must be positive")
+        duration = parse_number(args.duration, "--duration")
+        if duration <= PUSH_START_S:
+            raise UsageError(f"--duration: {duration:g} s must be after the push start "
                              f"({PUSH_START_S} s)")
-        if args.refine is not None and not (math.isfinite(args.refine) and args.refine > 0):
-            raise UsageError(f"--refine: {args.refine} must be positive")
-        if args.jobs < 1:
-            raise UsageError(f"--jobs: {args.jobs} must be at least 1")
-        if args.timeout <= 0:
-            raise UsageError(f"--timeout: {args.timeout} must be positive")
+        refine = None
+        if args.refine is not None:
+            refine = parse_number(args.refine, "--refine")
+            if refine < MIN_STEP_NS:
+                raise UsageError(f"--refine: {refine:g} is below {MIN_STEP_NS:g} N s")
+            n_refine, gap = refine_bound(impulses, len(walls), refine)
+            if n_trials + n_refine > cap:
+                raise plan_size_error(
+                    "--refine", n_trials + n_refine, f"the grid's {n_trials:,} and up to "
+                    f"{n_refine:,} from --refine {refine:g} in gaps up to {gap:g} N s", cap)
+        jobs = parse_int(args.jobs, "--jobs")
+        cpus = os.cpu_count() or 1
+        if not 1 <= jobs <= JOBS_PER_CPU * cpus:
+            raise UsageError(f"--jobs: {jobs} is not in 1..{JOBS_PER_CPU * cpus} ({JOBS_PER_CPU} "
+                             f"x the {cpus} CPUs: each job is a wb-sim process)")
+        timeout = parse_number(args.timeout, "--timeout")
+        if not 0 < timeout <= MAX_TIMEOUT_S:
+            raise UsageError(f"--timeout: {timeout:g} s is not in (0, {MAX_TIMEOUT_S:g}]")
+        connect_s = parse_number(args.connect_timeout, "--connect-timeout")
+        if not 0 < connect_s <= 3600:
+            raise UsageError(f"--connect-timeout: {connect_s:g} s is not in (0, 3600]")
+        base_path = Path(args.base)
         try:
-            base_path = Path(args.base)
-            base_cfg = trial_config.load(base_path)
-            base_raw = tomllib.loads(base_path.read_text())
+            base = trial_config.load(base_path)  # the only read of the file (its checks)
         except trial_config.ConfigError as e:
             raise UsageError(f"--base: {e}") from None
-        tasks = plan(base_raw, base_cfg, walls, impulses, args.push_duration, args.duration,
-                     args.point)
+        check_base(base)
+        tasks = plan(base, walls, impulses, push_s, duration, args.point)
+        out = Path(args.out) if args.out else ROOT / "sweeps" / f"{base_path.stem}-{stamp}"
+        try:
+            paths.check_output_dir(out)
+        except paths.OutputError as e:
+            raise UsageError(str(e)) from None
+        existing = [n for n in RESULT_FILES if (out / n).exists()]
+        if existing and not args.force:
+            raise UsageError(f"--out: {out} already holds results ({', '.join(existing)}): "
+                             "choose another --out or pass --force to overwrite them")
+        if args.cluster is not None:
+            try:
+                import distributed  # noqa: F401
+            except ImportError:
+                raise UsageError("--cluster: Dask distributed is not installed (pip install -r "
+                                 "tools/requirements.txt)") from None
     except UsageError as e:
         return usage(str(e))
 
-    if args.cluster is not None:
-        try:
-            import distributed  # noqa: F401
-        except ImportError:
-            return usage("--cluster: Dask distributed is not installed (pip install -r "
-                         "tools/requirements.txt)")
-    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out = Path(args.out) if args.out else ROOT / "sweeps" / f"{base_path.stem}-{stamp}"
-    existing = [n for n in RESULT_FILES if (out / n).exists()]
-    if existing and not args.force:
-        return usage(f"--out: {out} already holds results ({', '.join(existing)}): choose "
-                     "another --out or pass --force to overwrite them")
-    if out.exists() and not out.is_dir():
-        return usage(f"--out: {out} is not a folder")
     b = runner.bin_dir()
     if not (b / "wb-sim").exists():
         print(f"sweep: {b / 'wb-sim'} is missing: build first (make) or set WB_BIN",
               file=sys.stderr)
         return 1
-    out.mkdir(parents=True, exist_ok=True)
 
     def finish(t: dict) -> dict:
         t = dict(t)
-        t["bin"], t["timeout_s"] = str(b), args.timeout
+        t["bin"], t["timeout_s"] = str(b), timeout
         return t
 
     tasks = [finish(t) for t in tasks]
-    x_star, h = base_cfg["trigger"]["x_star_m"], base_cfg["trigger"]["com_height_m"]
+    try:
+        check_walls(tasks)
+    except UsageError as e:
+        return usage(str(e))
+    except CheckFailed as e:
+        print(f"sweep: {e}", file=sys.stderr)
+        return 1
+
+    # The executor before the folder: a cluster that cannot be reached leaves nothing behind.
+    try:
+        pool = (DaskPool(args.cluster, jobs, connect_s) if args.cluster
+                else LocalPool(jobs))
+    except ValueError as e:  # distributed: an address it cannot parse
+        return usage(f"--cluster: {args.cluster!r}: {e}")
+    except OSError as e:
+        print(f"sweep: --cluster: cannot reach {args.cluster}: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("sweep: interrupted before the first trial", file=sys.stderr)
+        return 130
+    try:
+        paths.make_output_dir(out)
+    except paths.OutputError as e:
+        pool.close(cancel=True)
+        return usage(str(e))
+
+    x_star, h = base["trigger"]["x_star_m"], base["trigger"]["com_height_m"]
     say(f"base {base_path}: its pushes replaced by one push ({args.point}) at "
-        f"{PUSH_START_S} s for {args.push_duration:g} s (force J / {args.push_duration:g} s)")
+        f"{PUSH_START_S} s for {push_s:g} s (force J / {push_s:g} s)")
     say("eq. 1 with x* = %.3g m, h = %.3g m: %s" % (
         x_star, h, ", ".join(f"L = {L:g} m -> theta_th = {math.atan((L - x_star) / h):.4f} rad"
                             for L in walls)))
+    faults = runner.board_kill_args(base) + runner.fault_args(base)
+    if faults:
+        say(f"every trial with the base's faults: {' '.join(faults)}")
 
     t0 = time.monotonic()
     results: list[dict] = []
     failed = [0]
     rc = 0
-    pool = None
     try:
-        pool = DaskPool(args.cluster, args.jobs) if args.cluster else LocalPool(args.jobs)
         say(f"{len(tasks)} trials ({len(walls)} wall(s) x {len(impulses)} impulses x 2 "
             f"strategies) on the {pool.where}, binaries {b}")
 
@@ -641,12 +815,12 @@ def main(argv: list[str] | None = None) -> int:
                 prog.close()
 
         run_phase(tasks, "sweep")
-        if args.refine is not None:
-            extra = refine_tasks(results, tasks, args.refine, lambda L, J: [
-                finish(t) for t in plan(base_raw, base_cfg, [L], [J], args.push_duration,
-                                        args.duration, args.point)])
+        if refine is not None:
+            extra = refine_tasks(results, tasks, refine, lambda L, J: [
+                finish(t) for t in plan(base, [L], [J], push_s, duration, args.point)],
+                max_new=cap - len(tasks))
             if extra:
-                say(f"refining at {args.refine:g} N s where survival changes: "
+                say(f"refining at {refine:g} N s where survival changes: "
                     f"{len(extra)} more trials")
                 run_phase(extra, "refine")
                 tasks += extra
@@ -654,19 +828,18 @@ def main(argv: list[str] | None = None) -> int:
         print("sweep: interrupted; writing the trials that finished", file=sys.stderr)
         rc = 130
     finally:
-        if pool is not None:
-            pool.close(cancel=rc == 130)
+        pool.close(cancel=rc == 130)
     wall_s = time.monotonic() - t0
 
     per_wall = summarize(results, walls)
     write_csv(out / "sweep.csv", results)
     summary = {
         "base": str(base_path), "impulses_Ns": sorted({t["impulse_Ns"] for t in tasks}),
-        "push": {"start_s": PUSH_START_S, "duration_s": args.push_duration,
+        "push": {"start_s": PUSH_START_S, "duration_s": push_s,
                  "point": args.point, "direction": [1.0, 0.0, 0.0]},
-        "duration_s": args.duration,
+        "duration_s": duration, "faults": base["faults"],
         "x_star_rule": f"x* = {x_star:.6g} m at every L (the base's eq. 1)",
-        "executor": pool.where if pool is not None else None,
+        "executor": pool.where,
         "bin": str(b), "trials": len(results), "failed_trials": failed[0],
         "wall_time_s": round(wall_s, 2), "interrupted": rc == 130,
         "largest_survived_definition": "the largest J such that every J' <= J of the grid "
@@ -675,7 +848,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     (out / "sweep.json").write_text(json.dumps(summary, indent=2) + "\n")
     if results:
-        plot(out / "survival.png", results, per_wall, args.push_duration)
+        plot(out / "survival.png", results, per_wall, push_s, args.point)
     for e in per_wall.values():
         print(result_line(e))
     say(f"{len(results)} trials in {wall_s:.1f} s wall, {failed[0]} failed -> {out}")
