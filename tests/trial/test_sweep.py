@@ -28,10 +28,10 @@ SAME_KEYS = ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms", "fell", "fal
              "contact_left_s", "error")
 
 
-def cli(*args, timeout=300):
+def cli(*args, timeout=300, env=None):
     return subprocess.run([sys.executable, "-m", "tools.trial.sweep", *args], cwd=ROOT,
                           capture_output=True, text=True, timeout=timeout,
-                          env={**os.environ, "WB_BIN": str(runner.bin_dir())})
+                          env={**os.environ, "WB_BIN": str(runner.bin_dir()), **(env or {})})
 
 
 def check_small_grid(out: Path, r) -> list[dict]:
@@ -164,3 +164,253 @@ def test_trigger_accuracy_counts():
     assert t["false_triggers"] == [12] and t["missed_falls"] == [18, 20]
     assert t["saved"] == [14] and t["too_late"] == [16, 18, 20]
     assert t["counts"] == {"false_triggers": 1, "missed_falls": 2, "saved": 1, "too_late": 3}
+
+
+# ---------------------------------------------------------------- hostile input (refused early)
+
+PAPER = ROOT / "tools" / "scenarios" / "paper.toml"
+
+
+class NoPool:
+    """Stands in for LocalPool / DaskPool: a trial about to run fails the test."""
+    def __init__(self, *a, **k):
+        raise AssertionError("the sweep got as far as starting trials")
+
+
+@pytest.fixture
+def fake_bin(tmp_path, monkeypatch):
+    """A WB_BIN whose wb-sim accepts every --check (and fails any real run): the checks after
+    the option parsing pass without a build."""
+    b = tmp_path / "fakebin"
+    b.mkdir()
+    (b / "wb-sim").write_text('#!/bin/sh\nfor a; do [ "$a" = --check ] && exit 0; done\n'
+                              "exit 3\n")
+    (b / "wb-sim").chmod(0o755)
+    monkeypatch.setenv("WB_BIN", str(b))
+    return b
+
+
+def main_refused(monkeypatch, capsys, *args, rc=2):
+    """sweep.main in-process with the executors replaced by NoPool: (exit status, stderr)."""
+    monkeypatch.setattr(sweep, "LocalPool", NoPool)
+    monkeypatch.setattr(sweep, "DaskPool", NoPool)
+    got = sweep.main([*args, "--quiet"])
+    err = capsys.readouterr().err
+    assert got == rc, err
+    return err
+
+
+@pytest.mark.parametrize("args, expect", [
+    # (5) the planned work, counted from the grid arithmetic before any list is built
+    (["--impulses", "0:1e12:1"], "--impulses: 2,000,000,000,002 trials planned"),
+    (["--impulses", "0:100:0.001"], "--impulses: 200,002 trials planned"),
+    (["--impulses", "0:1e300:1e-6"], "--impulses: 2e+306 trials planned"),
+    (["--impulses", "0:1:1e-9"], "below 1e-06 N s"),
+    (["--impulses", "0:60:2", "--walls", "0.3,0.35,0.4", "--max-trials", "100"],
+     "--impulses: 186 trials planned (at least 31 impulses x 3 wall(s)"),
+    (["--impulses", "0:10:1,20:30:1,40:50:1", "--max-trials", "60"],
+     "--impulses: 66 trials planned"),                           # counted across the ranges
+    # 10 and 12 N s: the widest gap is 0..10 (nothing survived), 999,999 impulses at 1e-5
+    (["--impulses", "10,12", "--refine", "1e-5"],
+     "--refine: 4,000,000 trials planned (the grid's 4 and up to 3,999,996"),
+    (["--impulses", "10,12", "--refine", "1e-9"], "--refine: 1e-09 is below 1e-06 N s"),
+    (["--impulses", "4:40:2", "--refine", "0.01", "--max-trials", "1000"],
+     "--refine: 1,634 trials planned (the grid's 38 and up to 1,596"),
+    (["--max-trials", "1"], "--max-trials: 1 is not in 2..1,000,000"),
+    (["--max-trials", "2000000"], "--max-trials: 2000000 is not in"),
+    (["--impulses", "4", "--walls", "0.3,0.4", "--max-trials", "3"],
+     "--walls: 4 trials planned"),
+    (["--jobs", "100000"], "--jobs: 100000 is not in 1.."),
+    # (9) the timeout
+    (["--timeout", "nan"], "--timeout: 'nan' is not a number"),
+    (["--timeout", "inf"], "--timeout: 'inf' is not a number"),
+    (["--timeout", "1e400"], "--timeout: '1e400' is not finite"),
+    (["--timeout", "0"], "--timeout: 0 s is not in (0, 86400]"),
+    (["--timeout", "-5"], "--timeout: -5 s is not in"),
+    (["--timeout", "1e6"], "--timeout: 1e+06 s is not in"),
+    (["--connect-timeout", "0"], "--connect-timeout: 0 s is not in"),
+    # (30) numbers are JSON numbers, not Python's float() / int()
+    (["--impulses", "1_0"], "--impulses: '1_0' is not a number"),
+    (["--impulses", "2:1_0:2"], "'1_0' is not a number"),
+    (["--impulses", "0x10"], "'0x10' is not a number"),
+    (["--impulses", ".5"], "'.5' is not a number"),
+    (["--walls", "0.3_0"], "--walls: '0.3_0' is not a number"),
+    (["--walls", "nan"], "--walls: 'nan' is not a number"),
+    (["--push-duration", "2e-1_0"], "--push-duration: '2e-1_0' is not a number"),
+    (["--duration", "infinity"], "--duration: 'infinity' is not a number"),
+    (["--refine", "5."], "--refine: '5.' is not a number"),
+    (["--jobs", "1_0"], "--jobs: '1_0' is not a whole number"),
+    (["--jobs", "2.0"], "--jobs: '2.0' is not a whole number"),
+    (["--max-trials", "1e4"], "--max-trials: '1e4' is not a whole number"),
+])
+def test_hostile_options_refused_before_anything(tmp_path, monkeypatch, capsys, fake_bin, args,
+                                                 expect):
+    out = tmp_path / "o"
+    err = main_refused(monkeypatch, capsys, *args, "--out", str(out))
+    assert expect in err
+    if "trials planned" in err:  # the message says how to raise the cap
+        assert "raise --max-trials" in err
+    assert not out.exists()
+
+
+def test_grid_is_strict_and_counted():
+    assert sweep.parse_grid("1e1, 2.5e-1, 0:1:0.5") == [0.0, 0.25, 0.5, 1.0, 10.0]
+    assert sweep.parse_grid(" 2 : 6 : 2 ") == [2, 4, 6]
+    for bad in ("1_0", "+5", "5.", "0x10", "１0", "1e", "--1", "inf", "NaN"):
+        with pytest.raises(sweep.UsageError, match="is not a number"):
+            sweep.parse_grid(bad)
+    # 2 walls x 2 strategies x 3 impulses = 12 trials: 12 is allowed, 11 is not
+    assert sweep.parse_grid("1:3:1", walls=2, max_trials=12) == [1, 2, 3]
+    with pytest.raises(sweep.UsageError, match="at least 3 impulses x 2 wall"):
+        sweep.parse_grid("1:3:1", walls=2, max_trials=11)
+    # duplicates count once: the same range twice is 3 impulses
+    assert sweep.parse_grid("1:3:1,1:3:1,2", walls=2, max_trials=12) == [1, 2, 3]
+
+
+def test_refine_is_bounded_before_and_after_the_first_pass():
+    # the worst case, before anything runs: 0..10 is the widest gap of 10, 12
+    assert sweep.refine_bound([10.0, 12.0], 1, 0.5) == (19 * 2 * 2, 10.0)
+    assert sweep.refine_bound([0.0, 2.0, 4.0], 3, 0.5) == (3 * 3 * 2 * 2, 2.0)
+    assert sweep.refine_bound([0.0, 2.0], 1, 5.0) == (0, 2.0)
+
+    def r(j, arms, fell):
+        return {"wall_m": 0.3, "x_star_m": 0.15, "impulse_Ns": j, "arms": arms,
+                "strategy": "arms" if arms else "stabilizer_only", "fell": fell, "error": None}
+    res = [r(10, True, False), r(12, True, True), r(10, False, False), r(12, False, True)]
+    tasks = [dict(x) for x in res]
+
+    def make(L, J):
+        return [{"wall_m": L, "impulse_Ns": J, "arms": a} for a in (True, False)]
+    extra = sweep.refine_tasks(res, tasks, 0.5, make)
+    assert sorted({t["impulse_Ns"] for t in extra}) == [10.5, 11.0, 11.5]
+    assert len(extra) == 6 <= sweep.refine_bound([10.0, 12.0], 1, 0.5)[0]
+    with pytest.raises(sweep.UsageError, match="--refine: 12 more trials"):
+        sweep.refine_tasks(res, tasks, 0.5, make, max_new=11)  # counted before it is built
+
+
+@pytest.mark.parametrize("field, value", [
+    ("faults.planner_kill_s", "0.7"),
+    ("faults.plant_stall_s", "0.7"),
+    ("trial.backend", '"fixed"'),
+])
+def test_base_with_vcan_only_settings_refused(tmp_path, monkeypatch, capsys, fake_bin, field,
+                                              value):
+    table, key = field.split(".")
+    base = tmp_path / "base.toml"
+    base.write_text(f'[{table}]\n{key} = {value}\n')
+    out = tmp_path / "o"
+    err = main_refused(monkeypatch, capsys, "--base", str(base), "--impulses", "4",
+                       "--out", str(out))
+    assert "--base: the sweep runs in-process trials" in err and field in err
+    assert not out.exists()
+
+
+def in_process_fault_base(tmp_path) -> Path:
+    base = tmp_path / "faults.toml"
+    base.write_text("[trial]\nname = \"f\"\n[faults]\nframe_loss = 0.3\nframe_loss_seed = 7\n"
+                    "board_kill_node = 1\nboard_kill_s = 0.6\nboard_restart_s = 0.8\n")
+    return base
+
+
+def test_in_process_faults_pass_through(tmp_path):
+    from tools.trial import config
+    cfg = config.load(in_process_fault_base(tmp_path))
+    tasks = sweep.plan(cfg, [0.3], [4.0, 14.0], 0.2, 1.5)
+    assert len(tasks) == 4
+    for t in tasks:
+        a = t["args"]
+        assert a[a.index("--frame-loss") + 1] == "0.3"
+        assert a[a.index("--frame-loss-seed") + 1] == "7"
+        assert a[a.index("--board-kill") + 1] == "1,0.6,0.8"
+    # and without faults none of them
+    a = sweep.plan(config.load(PAPER), [0.3], [4.0], 0.2, 1.5)[0]["args"]
+    assert "--frame-loss" not in a and "--board-kill" not in a
+
+
+@needs_sim
+def test_wb_sim_accepts_the_fault_command_line(tmp_path):
+    """The faults' options are real in-process wb-sim options (its own --check)."""
+    from tools.trial import config
+    tasks = sweep.plan(config.load(in_process_fault_base(tmp_path)), [0.3, 0.4], [14.0], 0.2, 1.5)
+    sweep.check_walls([dict(t, bin=str(runner.bin_dir())) for t in tasks])  # no UsageError
+
+
+@needs_sim
+def test_wall_closer_than_x_star_refused_by_wb_sim_check(tmp_path, monkeypatch, capsys):
+    # 0.1 m passes the schema (wall.distance_m >= 0.05) but not eq. 1 (x* = 0.15 m < L)
+    monkeypatch.setenv("WB_BIN", str(runner.bin_dir()))
+    out = tmp_path / "o"
+    err = main_refused(monkeypatch, capsys, "--walls", "0.3,0.1", "--impulses", "4,14",
+                       "--out", str(out))
+    assert "--walls (eq. 1 needs x* < L): L = 0.1 m: wb-sim refuses it: --x-star" in err
+    assert not out.exists()
+
+
+def test_wb_sim_check_that_cannot_answer_is_exit_1(tmp_path, monkeypatch, capsys, fake_bin):
+    (fake_bin / "wb-sim").write_text("#!/bin/sh\necho 'wb-sim: bad binary' >&2\nexit 5\n")
+    out = tmp_path / "o"
+    err = main_refused(monkeypatch, capsys, "--impulses", "4", "--out", str(out), rc=1)
+    assert "wb-sim --check failed (exit status 5): bad binary" in err
+    assert not out.exists()
+
+
+def test_out_unusable_refused_with_the_paths_message(tmp_path, monkeypatch, capsys, fake_bin):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    for out, expect in [(afile / "sub", f"--out {afile / 'sub'}: {afile} is not a folder"),
+                        (afile, f"--out {afile}: exists and is not a folder"),
+                        (Path("/proc/wb-sweep-x"), "/proc is a proc kernel file system")]:
+        err = main_refused(monkeypatch, capsys, "--impulses", "4", "--out", str(out))
+        assert expect in err
+    assert afile.read_text() == "x" and not Path("/proc/wb-sweep-x").exists()
+
+
+def test_cluster_refused_or_unreachable_leaves_no_folder(tmp_path, monkeypatch, capsys,
+                                                         fake_bin):
+    pytest.importorskip("distributed", reason="Dask distributed is not installed")
+    monkeypatch.setattr(sweep, "LocalPool", NoPool)  # DaskPool is the real one here
+    out = tmp_path / "o"
+    assert sweep.main(["--impulses", "4", "--cluster", "tcp://", "--out", str(out),
+                       "--quiet"]) == 2
+    assert "--cluster: 'tcp://': missing port number" in capsys.readouterr().err
+    assert sweep.main(["--impulses", "4", "--cluster", "tcp://127.0.0.1:99999", "--out",
+                       str(out), "--quiet"]) == 2
+    assert "--cluster: 'tcp://127.0.0.1:99999': port 99999 is not in" in capsys.readouterr().err
+    # nobody at the address: one message, exit 1, no folder (a subprocess: a Client that
+    # failed to connect is not something to leave in the test process)
+    r = cli("--impulses", "4", "--cluster", "tcp://127.0.0.1:1", "--connect-timeout", "2",
+            "--out", str(out), "--quiet", timeout=60, env={"WB_BIN": str(fake_bin)})
+    assert r.returncode == 1, r.stderr
+    assert r.stderr.startswith("sweep: --cluster: cannot reach tcp://127.0.0.1:1") and \
+        len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not out.exists()
+
+
+def test_base_is_read_only_through_config_load(tmp_path, monkeypatch, capsys, fake_bin):
+    """The sweep never opens --base itself (config.load does, with its checks): a path that
+    only config.load (here a stand-in) can read is enough to get to the trials."""
+    from tools.trial import config
+    paper = config.load(PAPER)
+    seen = []
+    monkeypatch.setattr(sweep.trial_config, "load", lambda p: seen.append(Path(p)) or paper)
+    with pytest.raises(AssertionError, match="starting trials"):
+        main_refused(monkeypatch, capsys, "--base", str(tmp_path / "nowhere.toml"),
+                     "--impulses", "4", "--out", str(tmp_path / "o"))
+    assert seen == [tmp_path / "nowhere.toml"]
+
+
+def test_plot_x_label_names_the_push_point(tmp_path, monkeypatch):
+    import matplotlib.figure
+    figs = []
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
+                        lambda self, *a, **k: figs.append(self))
+
+    def r(j, arms, fell):
+        return {"wall_m": 0.3, "x_star_m": 0.15, "impulse_Ns": j, "arms": arms,
+                "strategy": "arms" if arms else "stabilizer_only", "fell": fell, "error": None}
+    res = [r(2, True, False), r(2, False, False), r(14, True, False), r(14, False, True)]
+    for point, words in [("right_shoulder", "right shoulder"), ("both_shoulders",
+                                                                 "both shoulders")]:
+        sweep.plot(tmp_path / "s.png", res, sweep.summarize(res, [0.3]), 0.5, point)
+        label = figs[-1].axes[-1].get_xlabel()
+        assert label == f"push impulse J [N s] ({words}, 0.5 s, force J / 0.5 s)"

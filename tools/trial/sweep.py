@@ -118,7 +118,7 @@ def parse_int(text: str, option: str) -> int:
 
 
 def _count(n: float) -> str:
-    return f"{n:,.0f}" if n < 1e12 else f"{n:.3g}" if math.isfinite(n) else "uncountably many"
+    return f"{n:,.0f}" if n < 1e15 else f"{n:.3g}" if math.isfinite(n) else "uncountably many"
 
 
 def plan_size_error(option: str, trials: float, detail: str, cap: int) -> UsageError:
@@ -390,6 +390,22 @@ class LocalPool:
         self.ex.shutdown(wait=not cancel, cancel_futures=cancel)
 
 
+def cluster_address(address: str) -> tuple[str, str, int] | None:
+    """(scheme, host, port) of a --cluster scheduler address, None for 'local'; UsageError for
+    one distributed cannot parse (checked before anything runs, without a Client)."""
+    if address == "local":
+        return None
+    from distributed.comm.addressing import get_address_host_port, parse_address
+    try:
+        scheme = parse_address(address)[0]
+        host, port = get_address_host_port(address)
+    except ValueError as e:
+        raise UsageError(f"--cluster: {address!r}: {e}") from None
+    if not 0 < port < 65536:
+        raise UsageError(f"--cluster: {address!r}: port {port} is not in 1..65535")
+    return scheme, host, port
+
+
 class DaskPool:
     def __init__(self, address: str, jobs: int, connect_timeout_s: float = 10.0):
         import logging
@@ -402,8 +418,14 @@ class DaskPool:
             self.client = Client(self.cluster)
             self.where = f"Dask LocalCluster, {jobs} workers"
         else:
-            # ValueError: an address distributed cannot parse; OSError: nobody answered
-            self.client = Client(address, timeout=connect_timeout_s)
+            scheme, host, port = cluster_address(address)
+            if scheme in ("tcp", "tls", "ws", "wss"):
+                # Is anybody there? A refused port fails at once here, where Client would
+                # retry until its timeout, and a Client that failed to connect can hang the
+                # next one at garbage collection (distributed's loop runner).
+                import socket
+                socket.create_connection((host, port), timeout=connect_timeout_s).close()
+            self.client = Client(address, timeout=connect_timeout_s)  # OSError: no scheduler
             n = len(self.client.scheduler_info().get("workers", {}))
             self.where = f"Dask cluster {address}, {n} workers"
 
@@ -740,6 +762,7 @@ def main(argv: list[str] | None = None) -> int:
             except ImportError:
                 raise UsageError("--cluster: Dask distributed is not installed (pip install -r "
                                  "tools/requirements.txt)") from None
+            cluster_address(args.cluster)
     except UsageError as e:
         return usage(str(e))
 
@@ -767,7 +790,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         pool = (DaskPool(args.cluster, jobs, connect_s) if args.cluster
                 else LocalPool(jobs))
-    except ValueError as e:  # distributed: an address it cannot parse
+    except ValueError as e:  # distributed: an address it cannot parse after all
         return usage(f"--cluster: {args.cluster!r}: {e}")
     except OSError as e:
         print(f"sweep: --cluster: cannot reach {args.cluster}: {e}", file=sys.stderr)
