@@ -2,7 +2,9 @@
 
     python -m tools.trial.sweep [--base CONFIG] [--impulses GRID] [--push-duration S]
                                 [--walls L[,L...]] [--duration S] [--refine STEP]
-                                [--jobs N] [--cluster ADDRESS] [--out DIR] [--force] [--quiet]
+                                [--max-trials N] [--jobs N] [--cluster ADDRESS]
+                                [--connect-timeout S] [--timeout S] [--out DIR] [--force]
+                                [--quiet]
 
 For every wall distance L and impulse J two trials run: the arm strategy (arms.enabled = true)
 and the stabilizer-only control (arms.enabled = false). Each has one push (--point: both
@@ -18,18 +20,30 @@ not fire before the fall; a fall is saved when the arms survive a push the stabi
 not, too late when eq. 1 fires but the arms fall too.
 
 Each trial is one `wb-sim --planner internal --transport inproc` process (no LCM log, no
-report; the options come from tools/trial/runner.py sim_args and planner_args), on the binaries
-of WB_BIN (default build/host/bin; a Release build is much faster than the ASan debug build).
+report; the options come from tools/trial/runner.py sim_args, planner_args, board_kill_args and
+fault_args), on the binaries of WB_BIN (default build/host/bin; a Release build is much faster
+than the ASan debug build). The base's in-process faults (faults.frame_loss, faults.board_kill_*)
+apply to every trial; what needs vcan (faults.planner_kill_s, faults.plant_stall_s,
+trial.backend = "fixed") is refused; trial.transport and sim.max_speed are not used.
 The trials run on a local process pool (--jobs, default the number of CPUs) or, with
 --cluster ADDRESS, on a Dask distributed cluster (`distributed.Client(ADDRESS)`; `local`
 starts a LocalCluster of --jobs single-threaded worker processes in-process). Ray is not
 supported (Dask only). The same task function runs under both; on a remote cluster every worker
 must see this repository and the WB_BIN folder at the same paths (a shared file system).
 
-GRID: comma-separated values and START:STOP:STEP ranges (STOP included), in N s, e.g.
-`2:40:2` or `2:40:2,15,17`. --refine STEP adds, after the first pass, the impulses at STEP
-between the largest survived impulse of each strategy and the next one of the grid (where
-survival changes), and runs those too.
+GRID: comma-separated values and START:STOP:STEP ranges (STOP included, STEP >= 1e-6), in N s,
+e.g. `2:40:2` or `2:40:2,15,17`. --refine STEP (>= 1e-6) adds, after the first pass, the
+impulses at STEP between the largest survived impulse of each strategy and the next one of the
+grid (where survival changes), and runs those too. Every number on the command line is a JSON
+number (no `1_0`, `nan`, `inf`, `.5`).
+
+The planned work is bounded before anything is built or run: the trials of the grid (2 per wall
+and impulse) plus the most --refine could add (its step in the widest gap of the grid, 0 to the
+first impulse included, for both strategies at every wall) must not exceed --max-trials
+(default 5000, at most 1,000,000); --jobs is at most 4 per CPU; --timeout is in (0, 86400] s.
+Every wall distance's command line is checked once by `wb-sim --check` (e.g. x* < L) before
+anything runs. With --cluster the scheduler is reached (--connect-timeout, default 10 s) before
+the --out folder is made.
 
 Writes into DIR (default sweeps/<base name>-<date>-<time>):
 
@@ -45,10 +59,13 @@ Writes into DIR (default sweeps/<base name>-<date>-<time>):
 and prints one result line per L. A trial whose wb-sim fails (non-zero exit, timeout) is
 recorded with its error in sweep.csv, counted, and never counts as survived.
 
-Exit status: 0 every trial ran (whatever its outcome), 1 some trial failed or wb-sim is missing,
-2 bad option (an empty or negative impulse grid, a wall distance or push outside the config
-schema's range, a bad base config, an --out folder with results and no --force), all checked
-before anything runs; 130 interrupted (what finished is written).
+Exit status: 0 every trial ran (whatever its outcome); 1 some trial failed, wb-sim is missing
+or its --check cannot answer, or the --cluster scheduler cannot be reached (no folder is made);
+2 bad option (a number that is not a JSON number, an empty or negative impulse grid, more
+trials than --max-trials, a wall distance or push outside the config schema's range or refused
+by wb-sim --check, a bad base config or one with vcan-only settings, an --out that cannot be a
+folder or holds results without --force, a malformed --cluster address), all checked before
+anything runs or is created; 130 interrupted (what finished is written).
 """
 from __future__ import annotations
 
