@@ -171,6 +171,12 @@ def test_trigger_accuracy_counts():
 PAPER = ROOT / "tools" / "scenarios" / "paper.toml"
 
 
+def row(j, arms, fell):
+    """One trial's result at L = 0.3 m, as run_trial returns it (the fields summarize reads)."""
+    return {"wall_m": 0.3, "x_star_m": 0.15, "impulse_Ns": j, "arms": arms,
+            "strategy": "arms" if arms else "stabilizer_only", "fell": fell, "error": None}
+
+
 class NoPool:
     """Stands in for LocalPool / DaskPool: a trial about to run fails the test."""
     def __init__(self, *a, **k):
@@ -273,10 +279,8 @@ def test_refine_is_bounded_before_and_after_the_first_pass():
     assert sweep.refine_bound([0.0, 2.0, 4.0], 3, 0.5) == (3 * 3 * 2 * 2, 2.0)
     assert sweep.refine_bound([0.0, 2.0], 1, 5.0) == (0, 2.0)
 
-    def r(j, arms, fell):
-        return {"wall_m": 0.3, "x_star_m": 0.15, "impulse_Ns": j, "arms": arms,
-                "strategy": "arms" if arms else "stabilizer_only", "fell": fell, "error": None}
-    res = [r(10, True, False), r(12, True, True), r(10, False, False), r(12, False, True)]
+    res = [row(10, True, False), row(12, True, True), row(10, False, False),
+           row(12, False, True)]
     tasks = [dict(x) for x in res]
 
     def make(L, J):
@@ -405,10 +409,8 @@ def test_plot_x_label_names_the_push_point(tmp_path, monkeypatch):
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig",
                         lambda self, *a, **k: figs.append(self))
 
-    def r(j, arms, fell):
-        return {"wall_m": 0.3, "x_star_m": 0.15, "impulse_Ns": j, "arms": arms,
-                "strategy": "arms" if arms else "stabilizer_only", "fell": fell, "error": None}
-    res = [r(2, True, False), r(2, False, False), r(14, True, False), r(14, False, True)]
+    res = [row(2, True, False), row(2, False, False), row(14, True, False),
+           row(14, False, True)]
     for point, words in [("right_shoulder", "right shoulder"), ("both_shoulders",
                                                                  "both shoulders")]:
         sweep.plot(tmp_path / "s.png", res, sweep.summarize(res, [0.3]), 0.5, point)
