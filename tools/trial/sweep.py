@@ -151,6 +151,7 @@ def parse_grid(text: str, option: str = "--impulses", walls: int = 1,
     Every range is counted before it is built: a grid of more than max_trials trials (2 per
     impulse and wall) is refused, however it is written."""
     limit = max_trials // (2 * walls)  # impulses
+
     def too_many(n: float) -> UsageError:
         what = f"at least {_count(n)}"
         return plan_size_error(option, 2 * walls * n,
@@ -168,7 +169,7 @@ def parse_grid(text: str, option: str = "--impulses", walls: int = 1,
                 raise UsageError(f"{option}: step of {part!r} must be positive")
             if s < MIN_STEP_NS:
                 raise UsageError(f"{option}: step of {part!r} is below {MIN_STEP_NS:g} N s")
-            q = (b - a) / s  # finite: |b - a| <= 2 * 1.8e308 / 1e-6 may still overflow
+            q = (b - a) / s  # may overflow to inf (0:1e300:1e-6): too many, not a crash
             if not math.isfinite(q) or q + 1 > limit:
                 raise too_many(q + 1)
             n = math.floor(q + 1e-9)
