@@ -796,18 +796,17 @@ def main(argv: list[str] | None = None) -> int:
         return t
 
     tasks = [finish(t) for t in tasks]
+    # wb-sim's own check, then the executor, both before the folder: a wall wb-sim refuses or a
+    # cluster that cannot be reached leaves nothing behind.
     try:
         check_walls(tasks)
+        pool = (DaskPool(args.cluster, jobs, connect_s) if args.cluster
+                else LocalPool(jobs))
     except UsageError as e:
         return usage(str(e))
     except CheckFailed as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 1
-
-    # The executor before the folder: a cluster that cannot be reached leaves nothing behind.
-    try:
-        pool = (DaskPool(args.cluster, jobs, connect_s) if args.cluster
-                else LocalPool(jobs))
     except ValueError as e:  # distributed: an address it cannot parse after all
         return usage(f"--cluster: {args.cluster!r}: {e}")
     except OSError as e:
