@@ -416,3 +416,22 @@ def test_plot_x_label_names_the_push_point(tmp_path, monkeypatch):
         sweep.plot(tmp_path / "s.png", res, sweep.summarize(res, [0.3]), 0.5, point)
         label = figs[-1].axes[-1].get_xlabel()
         assert label == f"push impulse J [N s] ({words}, 0.5 s, force J / 0.5 s)"
+
+
+@pytest.mark.parametrize("kind", ["device", "fifo"])
+def test_base_that_is_not_a_config_file_is_refused_at_once(tmp_path, kind):
+    """`--base /dev/zero` read until memory ran out, a FIFO hung: config.load takes regular
+    files of at most 1 MiB only."""
+    import os
+    import subprocess
+    import sys
+    base = tmp_path / "base.toml"
+    if kind == "device":
+        base.symlink_to("/dev/zero")
+    else:
+        os.mkfifo(base)
+    r = subprocess.run([sys.executable, "-m", "tools.trial.sweep", "--base", str(base),
+                        "--out", str(tmp_path / "sw")], cwd=ROOT, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 2 and "not a regular file" in r.stderr, r.stderr
+    assert not (tmp_path / "sw").exists()
