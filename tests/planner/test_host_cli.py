@@ -49,7 +49,7 @@ USAGE_ERRORS = [
     ("wb-sim", ["--method", ""], "--method: '' is not default or paper"),
     ("wb-sim", ["--method", "reference"], "--method: 'reference' is not default or paper"),
     # choices, ranges, unknown and repeated options
-    ("wb-sim", ["--transport", "can"], "--transport: can not in {inproc,vcan}"),
+    ("wb-sim", ["--transport", "can"], "--transport: can not in {inproc,vcan,pil}"),
     ("wb-sim", ["--alpha-rate", "100"],
      "--alpha-rate: 100 is out of range; expected a number in [200, 1000]"),
     ("wb-sim", ["--alpha-min", "0"], "--alpha-min: 0 is out of range; expected a number in (0, 1]"),
