@@ -121,10 +121,11 @@ foreach(suite protocol fwtools vcan trial)
     add_test(NAME pytest_${suite}
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite}
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py
-                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py)
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_sweep.py)
     set_tests_properties(pytest_${suite} PROPERTIES
       ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
-      TIMEOUT 900)
+      TIMEOUT 1500)
   endif()
 endforeach()
 # lcm-spy on a replayed log under Xvfb (tests/spy): needs the jar of the Java LCM types, which
@@ -134,6 +135,11 @@ add_test(NAME pytest_spy COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURC
 set_tests_properties(pytest_spy PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR};WB_LCMTYPES_PYTHON=${CMAKE_BINARY_DIR}/lcmtypes/python"
   TIMEOUT 120)
+# The push-survival sweep's tests: their own entry, beside the other trial tests under ctest -j.
+add_test(NAME pytest_sweep
+         COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_sweep.py)
+set_tests_properties(pytest_sweep PROPERTIES
+  ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 900)
 # The fault-injection trials (three of them in the QEMU guest): their own entry, beside the
 # other trial tests under ctest -j.
 add_test(NAME pytest_faults

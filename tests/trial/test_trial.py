@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from trial_helpers import ROOT, close, log_analysis, log_states, needs_build, run, short_paper
+from trial_helpers import (PAPER, ROOT, close, log_analysis, log_states, needs_build, run,
+                           short_paper)
 
 pytestmark = needs_build
 
