@@ -251,9 +251,10 @@ void CanMaster::poll(double t) {
   }
 }
 
-// A node this master enabled, that reported ENABLED, and now is missing or reports BOOT or
-// DISABLED (which no command of ours asked for: see mode_to_nodes) has lost its state: it
-// restarted, or its power or link went away.
+// A node this master enabled, that reported ENABLED, and now reports BOOT or DISABLED (which
+// no command of ours asked for: see mode_to_nodes) has lost its state: it restarted. A node
+// only missing is not lost: it may come back as it was (a link that dropped frames, its state
+// and latches intact), and the missing rule keeps its arm out meanwhile.
 void CanMaster::track_enabled(int n) {
   const int st = live_state_[n];
   if (commanded_on_[n] && st == static_cast<int>(BoardState::Enabled) && !health_[n].missing)
@@ -266,13 +267,12 @@ void CanMaster::track_enabled(int n) {
   if (!seen_enabled_[n] || lost_[n]) return;
   const bool rebooted = st == static_cast<int>(BoardState::Boot) ||
                         st == static_cast<int>(BoardState::Disabled);
-  if (!health_[n].missing && !rebooted) return;
+  if (!rebooted) return;
   lost_[n] = true;
   rejoin_cmd_t_[n] = -1;
-  log("node " + std::to_string(n) + " lost (" +
-      (health_[n].missing ? std::string("no heartbeat") : "it reports " + std::string(
-           st == static_cast<int>(BoardState::Boot) ? "BOOT" : "DISABLED") + ": it restarted") +
-      "): its arm is out " +
+  log("node " + std::to_string(n) + " lost (it reports " +
+      std::string(st == static_cast<int>(BoardState::Boot) ? "BOOT" : "DISABLED") +
+      ": it restarted): its arm is out " +
       (rejoin_ ? "until it rejoins through the enable sequence" : "(rejoin off)"));
 }
 

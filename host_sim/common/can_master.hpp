@@ -20,9 +20,9 @@
 //     link_window_s is UNRELIABLE, and its arm is not usable (logged with the counts) until a
 //     whole window passes with fewer: a healthy bus rejects none, one hit or a board's reboot
 //     (one stale counter) must not stop an arm, a flood or a failing transceiver must;
-//   - a board that was ENABLED and is then LOST (missing, or reporting BOOT or DISABLED without
-//     a DISABLE or CLEAR_FAULT from this master: it restarted) keeps its arm out of use until it
-//     rejoins. It rejoins only through the enable sequence (set_rejoin(true); off by default):
+//   - a board that was ENABLED and is then LOST (reporting BOOT or DISABLED without a DISABLE
+//     or CLEAR_FAULT from this master: it restarted; only missing is not lost, it may come back
+//     as it was) keeps its arm out of use until it rejoins. It rejoins only through the enable sequence (set_rejoin(true); off by default):
 //     once every board of the arm is present again on this protocol, reliable and not FAULT,
 //     the master sends CLEAR_FAULT to the arm's SAFE boards, then ENABLE to its DISABLED ones
 //     (each resent after rejoin_retry_s while the board's reported state has not followed), and

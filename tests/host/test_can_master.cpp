@@ -397,12 +397,11 @@ TEST_F(Rig, RestartedBoardRejoinsOnlyThroughTheEnableSequence) {
   enable_and_feed(sp, 300);
   ASSERT_TRUE(master_->arm_usable(0));
   (void)master_->take_events();
-  // node 1 loses power for 0.5 s: missing after 0.35 s, its arm stopped, node 2's watchdog
-  // takes it to SAFE 0.1 s later
+  // node 1 loses power for 0.5 s: missing after 0.35 s (not yet lost: a missing board may
+  // come back as it was), its arm stopped, node 2's watchdog takes it to SAFE 0.1 s later
   feed_until(sp, 500, "", /*silent_node=*/1);
-  EXPECT_TRUE(logged("node 1 lost (no heartbeat): its arm is out until it rejoins through the "
-                     "enable sequence"));
-  EXPECT_TRUE(master_->lost(1));
+  EXPECT_TRUE(logged("node 1 missing (no heartbeat)"));
+  EXPECT_FALSE(master_->lost(1));
   EXPECT_FALSE(master_->arm_usable(0));
   EXPECT_EQ(boards_[1].state, WB_STATE_SAFE);
   EXPECT_TRUE(master_->arm_usable(1));  // the left arm goes on
@@ -416,6 +415,8 @@ TEST_F(Rig, RestartedBoardRejoinsOnlyThroughTheEnableSequence) {
     if (boards_[0].state == WB_STATE_ENABLED) first_enabled = t_ * 1e-3;
   }
   ASSERT_GE(enable_sent, 0) << "the master never sent ENABLE to the restarted board";
+  EXPECT_TRUE(logged("node 1 lost (it reports DISABLED: it restarted): its arm is out until it "
+                     "rejoins through the enable sequence"));
   ASSERT_GE(first_enabled, 0);
   EXPECT_GT(first_enabled, enable_sent);  // never before the master's ENABLE
   EXPECT_TRUE(logged("rejoin: CLEAR_FAULT to node 2 (SAFE)"));
@@ -462,7 +463,7 @@ TEST_F(Rig, WithoutRejoinARestartedBoardKeepsItsArmOut) {
   feed_until(sp, 500, "", 1);
   restart(1);
   feed_until(sp, 1000, "");
-  EXPECT_TRUE(logged("node 1 lost (no heartbeat): its arm is out (rejoin off)"));
+  EXPECT_TRUE(logged("node 1 lost (it reports DISABLED: it restarted): its arm is out (rejoin off)"));
   EXPECT_TRUE(logged("node 1 back"));
   EXPECT_FALSE(master_->arm_usable(0));  // back, but not through the enable sequence
   EXPECT_TRUE(master_->lost(1));
@@ -479,6 +480,30 @@ TEST_F(Rig, WithoutRejoinARestartedBoardKeepsItsArmOut) {
   EXPECT_EQ(boards_[1].state, WB_STATE_ENABLED);
   EXPECT_TRUE(logged("node 1 ENABLED again (an explicit ENABLE)"));
   EXPECT_TRUE(master_->arm_usable(0));
+}
+
+TEST_F(Rig, BoardOnlyMissingIsNotRejoinedAndItsPartnersSafeLatches) {
+  // A board silent for a while that comes back as it was (a paused process, a link that
+  // dropped its frames): it did not restart, so it is not lost and nothing is re-enabled; its
+  // partner's watchdog SAFE latches, as the policy says (the master never clears it by
+  // itself), and the arm stays out.
+  master_->set_rejoin(true);
+  wb::JointSetpoint sp;
+  sp.k_qi = 60;
+  enable_and_feed(sp, 300);
+  (void)master_->take_events();
+  feed_until(sp, 500, "", /*silent_node=*/1);
+  ASSERT_TRUE(logged("node 1 missing (no heartbeat)"));
+  ASSERT_EQ(boards_[1].state, WB_STATE_SAFE);
+  feed_until(sp, 500, "");  // node 1 answers again, its state kept
+  EXPECT_TRUE(logged("node 1 back"));
+  // the ticks it missed broke its time base (FAULT TIMEBASE): kept, never cleared here
+  EXPECT_EQ(boards_[0].state, WB_STATE_FAULT);
+  EXPECT_FALSE(master_->lost(1));
+  EXPECT_FALSE(logged("rejoin: ENABLE to node 1 (DISABLED)"));
+  EXPECT_FALSE(logged("rejoin: CLEAR_FAULT to node 2 (SAFE)"));
+  EXPECT_EQ(boards_[1].state, WB_STATE_SAFE);
+  EXPECT_FALSE(master_->arm_usable(0));
 }
 
 }  // namespace

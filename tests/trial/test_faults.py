@@ -127,7 +127,7 @@ def _check_board_kill(out, s):
     report = (out / "report.md").read_text()
     assert "fault: board 1 lost power | at t = 0.95 s, powered again at t = 1.45 s" in report
     ev = s["master_events"]
-    order = [ev.index("node 1 lost (no heartbeat): its arm is out until it rejoins through the "
+    order = [ev.index("node 1 lost (it reports DISABLED: it restarted): its arm is out until it rejoins through the "
                       "enable sequence"),
              ev.index("rejoin: ENABLE to node 1 (DISABLED)"),
              ev.index("right arm rejoined: nodes 1, 2 ENABLED again through the enable sequence")]
