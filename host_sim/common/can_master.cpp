@@ -202,10 +202,14 @@ void CanMaster::poll(double t) {
       h.state = d.raw[WB_HEARTBEAT_HB_STATE];
       live_state_[n] = h.state;
       h.faults = d.raw[WB_HEARTBEAT_HB_FAULTS];
-      if (d.raw[WB_HEARTBEAT_HB_REJECTED] != h.rejected && h.proto_hash >= 0) {
+      if (d.raw[WB_HEARTBEAT_HB_REJECTED] > h.rejected && h.proto_hash >= 0) {
         log("node " + std::to_string(n) + " rejected " +
             std::to_string(d.raw[WB_HEARTBEAT_HB_REJECTED] - h.rejected) + " frame(s), last reason " +
             std::to_string(d.raw[WB_HEARTBEAT_HB_LAST_REJECT]));
+      } else if (d.raw[WB_HEARTBEAT_HB_REJECTED] < h.rejected) {
+        // its count went back: a restarted board counts from 0 (not a negative rejection)
+        log("node " + std::to_string(n) + " counts its rejections from " +
+            std::to_string(d.raw[WB_HEARTBEAT_HB_REJECTED]) + " again (it restarted)");
       }
       h.rejected = d.raw[WB_HEARTBEAT_HB_REJECTED];
       h.last_reject = d.raw[WB_HEARTBEAT_HB_LAST_REJECT];
