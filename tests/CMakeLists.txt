@@ -146,7 +146,7 @@ add_test(NAME pytest_faults
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py)
 set_tests_properties(pytest_faults PROPERTIES
   ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
-  TIMEOUT 1500)
+  TIMEOUT 2400)  # measured 800-1010 s on 2 shared cores
 add_test(NAME pytest_physics
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
 set_tests_properties(pytest_physics PROPERTIES
