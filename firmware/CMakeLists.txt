@@ -33,6 +33,9 @@ target_link_libraries(wb_socketcan PUBLIC wb_proto)
 # The board process's wall-clock stall backstop: pure, so the host unit tests link it too.
 add_library(wb_stall STATIC ports/linux/wb_stall.c)
 target_include_directories(wb_stall PUBLIC ports/linux)
+# The Linux processes' shared command-line integer check and monotonic clock.
+add_library(wb_linux_cli STATIC ports/linux/wb_linux_cli.c)
+target_include_directories(wb_linux_cli PUBLIC ports/linux)
 
 # The HIL board process, one binary per numeric backend.
 foreach(backend float fixed)
@@ -42,7 +45,7 @@ foreach(backend float fixed)
     set(exe armjoint-board-fixed)
   endif()
   add_executable(${exe} ports/linux/armjoint_board.c)
-  target_link_libraries(${exe} wb_board_${backend} wb_socketcan wb_stall)
+  target_link_libraries(${exe} wb_board_${backend} wb_socketcan wb_stall wb_linux_cli)
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
 
@@ -67,5 +70,5 @@ target_link_libraries(wb_boot PUBLIC wb_proto)
 target_compile_options(wb_boot PRIVATE -Wdouble-promotion -Wmissing-prototypes)
 # The Linux bootloader process: file-backed flash on SocketCAN (tests/flash, make flash).
 add_executable(wb-bootloader ports/linux/wb_bootloader.c)
-target_link_libraries(wb-bootloader wb_boot wb_socketcan)
+target_link_libraries(wb-bootloader wb_boot wb_socketcan wb_linux_cli)
 set_target_properties(wb-bootloader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -28,8 +28,11 @@
 #include "wb_board.h"
 #include "wb_board_io.h"
 #include "wb_can_gen.h"
+#include "wb_linux_cli.h"
 #include "wb_socketcan.h"
 #include "wb_stall.h"
+
+static const char PROG[] = "armjoint-board"; /* in its messages */
 
 static volatile sig_atomic_t stop_requested;
 static void on_signal(int sig)
@@ -61,19 +64,6 @@ static void usage(FILE *f, const char *argv0)
             "  --quiet             no progress output\n"
             "  --help              this text\n",
             argv0, AJC_BACKEND_NAME);
-}
-
-static long parse_long(const char *opt, const char *s, long lo, long hi)
-{
-    char *end = NULL;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "armjoint-board: %s: '%s' is not an integer in [%ld, %ld]\n", opt, s, lo,
-                hi);
-        exit(2);
-    }
-    return v;
 }
 
 static void write_stats(const char *path, const wb_board *b, const wb_socketcan *bus,
@@ -108,11 +98,6 @@ static uint64_t now_ns(void)
     return (uint64_t)t.tv_sec * 1000000000u + (uint64_t)t.tv_nsec;
 }
 
-static double now_s(void)
-{
-    return 1e-9 * (double)now_ns();
-}
-
 static const char *state_name(wb_state s)
 {
     static const char *names[] = {"BOOT", "DISABLED", "ENABLED", "SAFE", "FAULT"};
@@ -142,15 +127,15 @@ int main(int argc, char **argv)
         }
         idx = -1;
         switch (c) {
-        case 'n': node = parse_long("--node", optarg, 1, 4); break;
+        case 'n': node = wb_cli_long(PROG, "--node", optarg, 1, 4); break;
         case 'b': bus_if = optarg; break;
         case 'p': plant_if = optarg; break;
-        case 'P': period_us = parse_long("--period-us", optarg, 10, 1000000); break;
-        case 'w': watchdog_ms = parse_long("--watchdog-ms", optarg, 1, 60000); break;
-        case 't': tdiv = parse_long("--telemetry-div", optarg, 1, 65535); break;
-        case 'H': hdiv = parse_long("--heartbeat-div", optarg, 1, 65535); break;
-        case 'i': idle_exit = parse_long("--idle-exit", optarg, 0, 86400); break;
-        case 'S': stall_ms = parse_long("--stall-ms", optarg, 0, 3600000); break;
+        case 'P': period_us = wb_cli_long(PROG, "--period-us", optarg, 10, 1000000); break;
+        case 'w': watchdog_ms = wb_cli_long(PROG, "--watchdog-ms", optarg, 1, 60000); break;
+        case 't': tdiv = wb_cli_long(PROG, "--telemetry-div", optarg, 1, 65535); break;
+        case 'H': hdiv = wb_cli_long(PROG, "--heartbeat-div", optarg, 1, 65535); break;
+        case 'i': idle_exit = wb_cli_long(PROG, "--idle-exit", optarg, 0, 86400); break;
+        case 'S': stall_ms = wb_cli_long(PROG, "--stall-ms", optarg, 0, 3600000); break;
         case 's': stats = optarg; break;
         case 'q': quiet = 1; break;
         case 'h': usage(stdout, argv[0]); return 0;
@@ -220,7 +205,7 @@ int main(int argc, char **argv)
     }
 
     int rc = 0;
-    double last_plant = now_s();
+    double last_plant = wb_monotonic_s();
     wb_stall stall;
     wb_stall_init(&stall, (uint32_t)stall_ms);
     double longest_gap_ms = 0;
@@ -234,7 +219,7 @@ int main(int argc, char **argv)
         }
         const uint32_t ticks_before = board.tick;
         if (r > 0 && wb_board_service(&board, &bus.iface, &plant.iface) == 1) {
-            last_plant = now_s();
+            last_plant = wb_monotonic_s();
         }
         if (board.tick != ticks_before) {
             /* a tick ran (a malformed frame does not count); the longest wall-clock gap between
@@ -258,7 +243,7 @@ int main(int argc, char **argv)
                     board.tick, state_name(was),
                     safe ? " -> SAFE (fault bit STALL)" : " kept (SAFE is entered from ENABLED only)");
         }
-        if (idle_exit > 0 && now_s() - last_plant > (double)idle_exit) {
+        if (idle_exit > 0 && wb_monotonic_s() - last_plant > (double)idle_exit) {
             if (!quiet) {
                 fprintf(stderr, "armjoint-board node %ld: no plant frame for %ld s, exiting\n",
                         node, idle_exit);

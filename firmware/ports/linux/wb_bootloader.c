@@ -34,7 +34,10 @@
 #include "wb_boot_boards.h"
 #include "wb_boot_memflash.h"
 #include "wb_can_gen.h"
+#include "wb_linux_cli.h"
 #include "wb_socketcan.h"
+
+static const char PROG[] = "wb-bootloader"; /* in its messages */
 
 static void usage(FILE *f, const char *argv0)
 {
@@ -53,26 +56,6 @@ static void usage(FILE *f, const char *argv0)
             "  --help           this text\n"
             "Exit status: 0 booted; 1 flash file error; 2 usage; 3 bus error.\n",
             argv0);
-}
-
-static long parse_long(const char *opt, const char *s, long lo, long hi)
-{
-    char *end = NULL;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "wb-bootloader: %s: '%s' is not an integer in [%ld, %ld]\n", opt, s, lo,
-                hi);
-        exit(2);
-    }
-    return v;
-}
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 /* The flash file: read whole into a RAM image at start, every erase and program written
@@ -203,11 +186,11 @@ int main(int argc, char **argv)
     /* "+": stop at the first non-option, so that --exec takes everything after it */
     while ((c = getopt_long(argc, argv, "+", opts, NULL)) != -1) {
         switch (c) {
-        case 'n': node = parse_long("--node", optarg, 1, 4); break;
+        case 'n': node = wb_cli_long(PROG, "--node", optarg, 1, 4); break;
         case 'B': board_name = optarg; break;
         case 'f': flash_path = optarg; break;
         case 'b': bus_if = optarg; break;
-        case 'w': window_ms = parse_long("--window-ms", optarg, 0, 600000); break;
+        case 'w': window_ms = wb_cli_long(PROG, "--window-ms", optarg, 0, 600000); break;
         case 'q': quiet = 1; break;
         case 'x': exec_argv = argv + optind; optind = argc; break;
         case 'h': usage(stdout, argv[0]); return 0;
@@ -259,9 +242,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "wb-bootloader: node %ld (%s) on %s: %s\n", node, bd->name, bus_if,
                 start_name(start));
     }
-    const double t_end = now_s() + 1e-3 * (double)window_ms;
+    const double t_end = wb_monotonic_s() + 1e-3 * (double)window_ms;
     for (;;) {
-        if (start != WB_BOOT_START_STAY && !wb_boot_in_session(&b) && now_s() >= t_end) {
+        if (start != WB_BOOT_START_STAY && !wb_boot_in_session(&b) && wb_monotonic_s() >= t_end) {
             return boot(mem, (int)node, exec_argv, &bus);
         }
         wb_can_frame rx, ack;
