@@ -19,7 +19,6 @@ size_t PlantLink::index_of(int node) const {
 
 void PlantLink::set_powered(int node, bool on) {
   const size_t i = index_of(node);
-  off_.resize(nodes().size(), false);
   if (off_[i] == !on) return;
   off_[i] = !on;
   on_power(i, on);
@@ -27,17 +26,16 @@ void PlantLink::set_powered(int node, bool on) {
 
 bool PlantLink::powered(int node) const {
   const size_t i = index_of(node);
-  return i >= off_.size() || !off_[i];
+  return !off_[i];
 }
 
 BusPlant::BusPlant(wb_bus* plant, std::vector<int> nodes, double timeout_s)
-    : plant_(plant), nodes_(std::move(nodes)), timeout_s_(timeout_s) {}
+    : PlantLink(nodes.size()), plant_(plant), nodes_(std::move(nodes)), timeout_s_(timeout_s) {}
 
 std::vector<JointCommand> BusPlant::exchange(uint32_t tick, const std::vector<JointSensors>& s) {
   if (s.size() != nodes_.size()) throw std::invalid_argument("BusPlant: one sensor set per node");
   const wb_frame_type& sensor = frame_type("SENSOR");
   const wb_frame_type& actuator = frame_type("ACTUATOR");
-  off_.resize(nodes_.size(), false);
   std::vector<JointCommand> out(nodes_.size());
   std::vector<bool> got(nodes_.size(), false);
   size_t n_got = 0;
@@ -92,7 +90,8 @@ std::vector<JointCommand> BusPlant::exchange(uint32_t tick, const std::vector<Jo
 }
 
 InprocBoards::InprocBoards(std::vector<int> nodes, uint32_t period_ns, uint32_t watchdog_ticks)
-    : nodes_(std::move(nodes)),
+    : PlantLink(nodes.size()),
+      nodes_(std::move(nodes)),
       robot_(std::make_unique<wb_inproc_bus>()),
       plant_(std::make_unique<wb_inproc_bus>()) {
   wb_inproc_init(robot_.get());
@@ -129,7 +128,6 @@ std::vector<JointCommand> InprocBoards::exchange(uint32_t tick,
     wb_encode(sensor.desc, sensor.id_base + static_cast<uint32_t>(nodes_[i]), raw, &f);
     wb_bus_send(sim_ep_, &f);
   }
-  off_.resize(nodes_.size(), false);
   for (size_t i = 0; i < boards_.size(); ++i) {
     if (off_[i]) {
       drain(i);  // an unpowered board hears nothing

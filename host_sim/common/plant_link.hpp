@@ -45,6 +45,7 @@ class BoardSilent : public std::runtime_error {
 
 class PlantLink {
  public:
+  explicit PlantLink(size_t n_nodes) : off_(n_nodes, false) {}
   virtual ~PlantLink() = default;
   // One tick: sensors of nodes[i] in, commands out (same order as nodes()).
   virtual std::vector<JointCommand> exchange(uint32_t tick, const std::vector<JointSensors>& s) = 0;
@@ -52,12 +53,13 @@ class PlantLink {
   // A board's power ([faults] board_kill_s): an unpowered board gets no SENSOR frame and is
   // not waited for; its motor gets no current (tau_m 0) and its state is reported as -1 (no
   // ACTUATOR frame). Powered again, it is a fresh board: BusPlant waits for its process again
-  // (the supervisor restarts it first), InprocBoards boots it anew.
+  // (the supervisor restarts it first), InprocBoards boots it anew. (PilBoards does not honour
+  // it: a QEMU board cannot be power-cycled in place, and wb-sim refuses --board-kill there.)
   void set_powered(int node, bool on);
   bool powered(int node) const;
 
  protected:
-  // true: the board of nodes()[i] is off (sized on first use)
+  // true: the board of nodes()[i] is off
   std::vector<bool> off_;
   size_t index_of(int node) const;
   virtual void on_power(size_t index, bool on) { (void)index, (void)on; }

@@ -36,7 +36,9 @@ std::string where(int node, const std::string& path) {
 
 PilBoards::PilBoards(std::vector<int> nodes, std::vector<std::string> sockets,
                      double tick_timeout_s, double connect_s)
-    : nodes_(std::move(nodes)), robot_(std::make_unique<wb_inproc_bus>()),
+    : PlantLink(nodes.size()),
+      nodes_(std::move(nodes)),
+      robot_(std::make_unique<wb_inproc_bus>()),
       tick_timeout_s_(tick_timeout_s) {
   if (sockets.size() != nodes_.size())
     throw std::invalid_argument("PIL: " + std::to_string(nodes_.size()) +

@@ -504,6 +504,18 @@ int main(int argc, char** argv) {
         if (external) signal(SIGUSR1, on_planner_lost);
         if (board_kill.node && transport == "vcan") signal(SIGUSR2, on_board_ready);
         bool board_off_done = false, board_on_done = false;
+        // [faults] board_kill: the line the supervisor acts on, then the power and its event
+        auto say_power = [&](const char* what, const char* note) {
+            std::fprintf(stderr, "wb-sim: fault injection: board %d power %s at t = %.3f s%s\n",
+                         board_kill.node, what, sim.time(), note);
+        };
+        auto set_power = [&](bool on) {
+            plant->set_powered(board_kill.node, on);
+            publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
+                              on ? "board_power_on" : "board_power_off",
+                              "board " + std::to_string(board_kill.node) +
+                                  (on ? " powered again" : " loses power"));
+        };
         bool planner_lost_published = false;
         if (external) external->wait_up();
         if (pub) {
@@ -525,37 +537,24 @@ int main(int argc, char** argv) {
                 if (board_kill.node && !board_off_done && sim.time() + 1e-9 >= board_kill.off) {
                     // before the tick at T_OFF: that tick's SENSOR frame is the first it misses (the
                     // supervisor kills the process on this line: tools/trial/runner.py)
-                    std::fprintf(stderr, "wb-sim: fault injection: board %d power off at t = "
-                                 "%.3f s\n", board_kill.node, sim.time());
-                    plant->set_powered(board_kill.node, false);
-                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
-                                      "board_power_off", "board " +
-                                      std::to_string(board_kill.node) + " loses power");
+                    say_power("off", "");
+                    set_power(false);
                     board_off_done = true;
                 }
                 if (board_kill.node && board_kill.on >= 0 && !board_on_done &&
                     sim.time() + 1e-9 >= board_kill.on) {
-                    if (transport == "vcan") {
-                        // the supervisor starts the new process on this line, SIGUSR2 when up
-                        std::fprintf(stderr, "wb-sim: fault injection: board %d power on at t = "
-                                     "%.3f s: waiting for its new process (SIGUSR2)\n",
-                                     board_kill.node, sim.time());
-                        const auto w0 = std::chrono::steady_clock::now();
-                        while (!g_board_ready) {
-                            if (std::chrono::steady_clock::now() - w0 > std::chrono::seconds(120))
-                                throw std::runtime_error(
-                                    "board " + std::to_string(board_kill.node) +
-                                    "'s new process did not come up within 120 s (no SIGUSR2)");
-                            std::this_thread::sleep_for(std::chrono::milliseconds(5));
-                        }
-                    } else {
-                        std::fprintf(stderr, "wb-sim: fault injection: board %d power on at t = "
-                                     "%.3f s\n", board_kill.node, sim.time());
+                    const bool vcan = transport == "vcan";
+                    // vcan: the supervisor starts the new process on this line, SIGUSR2 when up
+                    say_power("on", vcan ? ": waiting for its new process (SIGUSR2)" : "");
+                    const auto w0 = std::chrono::steady_clock::now();
+                    while (vcan && !g_board_ready) {
+                        if (std::chrono::steady_clock::now() - w0 > std::chrono::seconds(120))
+                            throw std::runtime_error(
+                                "board " + std::to_string(board_kill.node) +
+                                "'s new process did not come up within 120 s (no SIGUSR2)");
+                        std::this_thread::sleep_for(std::chrono::milliseconds(5));
                     }
-                    plant->set_powered(board_kill.node, true);
-                    publish_sim_event(out_lcm, event_log.get(), &sim_event_seq, sim.time(),
-                                      "board_power_on", "board " +
-                                      std::to_string(board_kill.node) + " powered again");
+                    set_power(true);
                     board_on_done = true;
                 }
                 loop.tick();
