@@ -72,18 +72,19 @@ def test_planner_killed_boards_reach_safe_on_their_watchdog(tmp_path):
 
 @pytest.mark.vcan
 def test_plant_stall_boards_reach_safe_on_their_backstop(tmp_path):
-    """[faults] plant_stall_s = 0.6 over vcan: the simulation stops ticking for 2 s of wall time
-    with the boards' backstop at 0.5 s (trial.board_stall_ms); each board enters SAFE on it and
-    says why; when the plant goes on, every board reports SAFE from the first tick after the
+    """[faults] plant_stall_s = 0.6 over vcan: the simulation stops ticking for 8 s of wall time
+    with the boards' backstop at 5 s (trial.board_stall_ms: above the slowest tick measured in
+    the guest, 2.7 s; a 0.5 s backstop tripped on an ordinary slow tick before the stall, under
+    load in CI); each board enters SAFE on it and says why; when the plant goes on, every board reports SAFE from the first tick after the
     stall (sim time 0.6 s, nothing moved in between); the summary and the report list it."""
-    cfg = short_paper(tmp_path, faults={"plant_stall_s": 0.6, "plant_stall_for_s": 2.0},
-                      trial={"board_stall_ms": 500})
+    cfg = short_paper(tmp_path, faults={"plant_stall_s": 0.6, "plant_stall_for_s": 8.0},
+                      trial={"board_stall_ms": 5000})
     out = tmp_path / "trial"
     r = run([str(cfg), "--out", str(out), "--transport", "vcan"], timeout=1800)
     assert r.returncode == 0, r.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
     stall = s["faults"]["plant_stall"]
-    assert (stall["at_s"], stall["for_s"], stall["board_stall_ms"]) == (0.6, 2.0, 500)
+    assert (stall["at_s"], stall["for_s"], stall["board_stall_ms"]) == (0.6, 8.0, 5000)
     said = stall["boards_said"]  # each board's backstop, ENABLED -> SAFE, once, on the stall
     assert len(said) == 4 and all("after tick 600;" in l for l in said), said
     assert sorted(l.split(":")[0] for l in said) == [f"armjoint-board node {n}" for n in (1, 2, 3, 4)]
