@@ -18,6 +18,7 @@ add_library(wb_planner STATIC
   src/default_method.cpp
   src/fallback.cpp
   src/feasibility.cpp
+  src/impact.cpp
   src/line_search.cpp
   src/norm.cpp
   src/paper_method.cpp

@@ -117,8 +117,30 @@ int main() {
         for (int k = 0; k < 10; ++k) (void)pf.update(k * 0.005, 0.40, hanging);
         CHECK(approach_margin(p, pf.optimization(0).q) > 0.01);
     });
+    check::run("the_standing_plan_is_for_the_wall_as_known_standing_and_is_made_once", [] {
+        // The default (the paper's reading): eq. 19 for the configured wall in the shoulder frame
+        // of the initial stance, whatever the estimate says of the falling trunk, planned once.
+        ArmPlannerConfig cfg;
+        cfg.wall_distance = 0.32;
+        ArmPlanner pl(cfg);
+        PlannerInput in;
+        in.arm_angles = {{cfg.rest, cfg.rest}};
+        in.wall_estimated = true;
+        for (auto& w : in.wall) w.rho = 0.17, w.rho_rate = -0.4;  // the trunk near the wall
+        in.lean = 0.50;
+        for (int k = 0; k < 40; ++k) {
+            for (auto& w : in.wall) w.rho = 0.17 - 0.4 * k * 0.002;
+            (void)pl.update(k * 0.002, in);
+        }
+        CHECK(pl.triggered());
+        CHECK(pl.plans(0) == 1 && pl.plans(1) == 1);
+        CHECK_NEAR(pl.planned_wall(0).rho, 0.32, 0.0);
+        CHECK_NEAR(pl.optimization(0).hand.x(), 0.32 - cfg.hand_radius, 1e-6);
+        CHECK(pl.take_plans().size() == 2);
+    });
     check::run("plans_for_the_wall_at_the_hands_arrival_and_replans_while_reaching", [] {
         ArmPlannerConfig cfg;
+        cfg.reach_wall = ReachWall::kEstimated;
         ArmPlanner pl(cfg);
         PlannerInput in;
         in.arm_angles = {{cfg.rest, cfg.rest}};

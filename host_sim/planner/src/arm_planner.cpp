@@ -8,6 +8,28 @@
 
 namespace wb::planner {
 
+const char* reach_wall_name(ReachWall w) {
+  return w == ReachWall::kStanding ? "standing" : "estimated";
+}
+
+bool reach_wall_from_name(const std::string& name, ReachWall* w) {
+  if (name == "standing") *w = ReachWall::kStanding;
+  else if (name == "estimated") *w = ReachWall::kEstimated;
+  else return false;
+  return true;
+}
+
+const char* stiffness_mode_name(StiffnessMode m) {
+  return m == StiffnessMode::kPaper ? "paper" : "impact";
+}
+
+bool stiffness_mode_from_name(const std::string& name, StiffnessMode* m) {
+  if (name == "paper") *m = StiffnessMode::kPaper;
+  else if (name == "impact") *m = StiffnessMode::kImpact;
+  else return false;
+  return true;
+}
+
 ArmPlanner::ArmPlanner(const ArmPlannerConfig& cfg)
     : cfg_(cfg),
       trigger_(trigger_threshold(cfg.wall_distance, cfg.x_star, cfg.com_height), cfg.debounce_s) {}
@@ -55,17 +77,18 @@ Problem ArmPlanner::problem_for(const WallMotion& w, const Vec2& from_urdf) cons
 Result ArmPlanner::plan(int arm, const PlannerInput& in, WallMotion* used) const {
   SolveOptions o;
   o.method = cfg_.method;
-  WallMotion now;
+  WallMotion now;  // the wall as the robot knows it standing (rho = L, mu)
   now.rho = cfg_.wall_distance;
   now.mu = cfg_.wall_mu;
-  if (in.wall_estimated) now = in.wall[arm];
+  const bool estimated = in.wall_estimated && cfg_.reach_wall == ReachWall::kEstimated;
+  if (estimated) now = in.wall[arm];
   // The wall expected when the hand arrives: the reach time depends on the posture, which
   // depends on the wall; two rounds of that fixed point (the second moves the arrival by a few
   // ms at most: the trunk moves at under 1 m/s, the posture by under 0.1 rad per cm of wall).
   const Vec2& from = in.arm_angles[arm];
   WallMotion w = now;
   Result r = solve(problem_for(w, from), o);  // eq. 19
-  if (cfg_.predict && in.wall_estimated) {
+  if (cfg_.predict && estimated) {
     for (int round = 0; round < 2; ++round) {
       w = now.predicted(reach_time(from, r));
       r = solve(problem_for(w, from), o);
@@ -89,7 +112,7 @@ std::string ArmPlanner::describe(const Result& r) const {
 void ArmPlanner::start(double t, const PlannerInput& in) {
   AlphaParams ap;
   ap.alpha_min = cfg_.alpha_min;
-  ContactParams cp;
+  ContactParams cp = cfg_.contact;
   cp.hand_radius = cfg_.hand_radius;
   contact_.clear();
   for (int arm = 0; arm < 2; ++arm) {
@@ -101,13 +124,13 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
     std::snprintf(buf, sizeof buf, "%s arm, wall rho %.4f mu %.4f at arrival: %s",
                   arm == 0 ? "right" : "left", planned_wall_[arm].rho, planned_wall_[arm].mu,
                   describe(result_[arm]).c_str());
-    events_.push_back({t, "optimization", buf});
+    events_.push_back({t, "optimization", buf, arm});
     plan_log_.push_back({t, arm, 0, reach_time(in.arm_angles[arm], result_[arm]),
                          planned_wall_[arm], result_[arm]});
     const Problem p = problem_for(planned_wall_[arm], in.arm_angles[arm]);
     contact_.emplace_back(p.arm, result_[arm].k_c, cfg_.k_cd, cfg_.wall_distance, cfg_.wall_mu,
                           ap, cp);
-    contact_.back().set_target(result_[arm].hand);
+    contact_.back().set_target(result_[arm].hand, result_[arm].q_urdf);
   }
 }
 
@@ -123,7 +146,7 @@ void ArmPlanner::replan(double t, int arm, const PlannerInput& in) {
   ++plans_[arm];
   result_[arm] = r;
   planned_wall_[arm] = used;
-  contact_[arm].set_plan(r.k_c, r.hand);
+  contact_[arm].set_plan(r.k_c, r.hand, r.q_urdf);
 }
 
 PlannerOutput ArmPlanner::update(double t, double lean, const std::array<Vec2, 2>& arm_angles) {
@@ -152,25 +175,75 @@ PlannerOutput ArmPlanner::update(double t, const PlannerInput& in) {
       continue;
     }
     ContactAlpha& ca = contact_[arm];
-    if (!ca.in_contact() && cfg_.replan_period > 0 && t + 1e-9 >= next_replan_[arm])
+    // a plan for the standing wall does not change while the hand travels (its problem is the
+    // same); a plan for the estimated wall follows the trunk until the hand is on the wall
+    if (cfg_.reach_wall == ReachWall::kEstimated && !ca.touched() && cfg_.replan_period > 0 &&
+        t + 1e-9 >= next_replan_[arm])
       replan(t, arm, in);
     const Result& r = result_[arm];
-    for (int k = 0; k < 2; ++k) {
-      j[k] = {r.q_urdf[k], r.k_qi[k], cfg_.damping_c, cfg_.tau_cap};
-    }
-    out.alpha[arm] = ca.update(t, in.arm_angles[arm], in.wall_estimated ? &in.wall[arm] : nullptr,
-                               in.arm_sample_t[arm]);
+    ArmMeasurement m;
+    m.urdf_angles = in.arm_angles[arm];
+    m.sample_t = in.arm_sample_t[arm];
+    m.wall = in.wall_estimated ? &in.wall[arm] : nullptr;
+    m.force_valid = in.hand_force_valid[arm];
+    m.force_settled = in.hand_force_settled[arm];
+    m.force = in.hand_force[arm];
+    m.rest_offset = in.rest_offset[arm];
+    out.alpha[arm] = ca.update(t, m);
     out.send_alpha[arm] = true;
-    if (ca.in_contact() && !contact_logged_[arm]) {
-      contact_logged_[arm] = true;
-      const Vec2& p0 = ca.contact_point();
-      const Vec2 miss = p0 - r.hand;
-      char buf[240];
+    const std::vector<ContactChange> changes = ca.take_changes();
+    for (const ContactChange& c : changes) {
+      if (cfg_.stiffness_mode != StiffnessMode::kImpact) break;
+      if (!c.on) {
+        ca.set_desired(cfg_.k_cd);  // out of contact: the configured one again
+        continue;
+      }
+      contact_c_[arm] = cfg_.damping_c;
+      if (!in.impact_known) continue;
+      ImpactParams ip = cfg_.impact;
+      ip.c_free = cfg_.damping_c;
+      const ImpactChoice ic = impact_choice(in.impact[arm], cfg_.k_cd, ip);
+      if (!ic.valid) continue;
+      ca.set_desired(ic.k_cd);
+      contact_c_[arm] = ic.damping_c;
+      char buf[320];
       std::snprintf(buf, sizeof buf,
-                    "%s hand on the wall at x %.4f z %.4f m (shoulder frame), %.1f mm from the "
-                    "planned contact point (plan %d)",
-                    arm == 0 ? "right" : "left", p0.x(), p0.y(), 1e3 * miss.norm(), plans_[arm]);
-      events_.push_back({t, "contact", buf});
+                    "%s hand lands at %.2f m/s (shoulders), %.3f m left, %.1f kg at the hand: "
+                    "K_stop %.0f N/m, K_Cd' [[%.0f, %.0f], [%.0f, %.0f]] N/m, c %.3f s",
+                    arm == 0 ? "right" : "left", in.impact[arm].approach_speed,
+                    in.impact[arm].clearance, ic.hand_mass, ic.k_stop, ic.k_cd(0, 0),
+                    ic.k_cd(0, 1), ic.k_cd(1, 0), ic.k_cd(1, 1), ic.damping_c);
+      events_.push_back({t, "impact", buf, arm, c.episode});
+    }
+    // d = c k_q (the paper: damping proportional to stiffness through one constant); the impact
+    // mode takes each landing's constant while the hand is on the wall
+    const double damping = ca.in_contact() && cfg_.stiffness_mode == StiffnessMode::kImpact
+                               ? contact_c_[arm]
+                               : cfg_.damping_c;
+    for (int k = 0; k < 2; ++k) j[k] = {r.q_urdf[k], r.k_qi[k], damping, cfg_.tau_cap};
+    for (const ContactChange& c : changes) {
+      const char* side = arm == 0 ? "right" : "left";
+      char buf[320];
+      if (c.on && c.episode == 1) {
+        const Vec2 miss = c.hand - r.hand;
+        std::snprintf(buf, sizeof buf,
+                      "%s hand on the wall at x %.4f z %.4f m (shoulder frame), %.1f mm from the "
+                      "planned contact point (plan %d); the wall %.1f mm %s the estimate",
+                      side, c.hand.x(), c.hand.y(), 1e3 * miss.norm(), plans_[arm],
+                      1e3 * std::fabs(c.d), c.d < 0 ? "before" : "beyond");
+        events_.push_back({t, "contact", buf, arm, c.episode});
+      } else if (c.on) {
+        std::snprintf(buf, sizeof buf,
+                      "%s hand on the wall again (contact %d) at x %.4f z %.4f m (shoulder frame)",
+                      side, c.episode, c.hand.x(), c.hand.y());
+        events_.push_back({t, "contact", buf, arm, c.episode});
+      } else {
+        std::snprintf(buf, sizeof buf,
+                      "%s hand off the wall (end of contact %d) at x %.4f z %.4f m, %.1f mm "
+                      "from it: back to the planned stiffness",
+                      side, c.episode, c.hand.x(), c.hand.y(), -1e3 * c.d);
+        events_.push_back({t, "contact_lost", buf, arm, c.episode});
+      }
     }
   }
   return out;

@@ -1,6 +1,6 @@
 // arm_planner.hpp - the planner's decisions, cycle by cycle: the fall trigger (eq. 1), the arm
-// posture and stiffness optimization (eq. 19) when it fires, and alpha (eq. 20-23) once each hand
-// is on the wall. Pure logic in simulation time: measured inputs in, CAN commands and logged
+// posture and stiffness optimization (eq. 19) when it fires, and alpha (eq. 20-23) while each
+// hand is on the wall. Pure logic in simulation time: measured inputs in, CAN commands and logged
 // events out; the planner process wires it to LCM (IMU) and the CAN master (boards).
 //
 // Sequence:
@@ -8,13 +8,23 @@
 //   REACHING  the trigger fired (eq. 1 on the robot's lean): each arm gets its eq. 19 posture and
 //             stiffness (or, when no posture reaches the wall, the solver's documented fallback:
 //             the closest reachable posture with the best stiffness for it, flagged in the event);
-//   CONTACT   per arm, once ContactAlpha sees the hand on the wall: alpha every cycle.
-// The wall of eq. 19 is the one the hand will meet: the line x = mu z + rho in the arm's shoulder
-// frame as the robot estimates it (PlannerInput::wall), predicted for the moment the hand arrives
-// (reach_time: the drive-limited travel of the posture change), and planned again every
-// replan_period while the hand is on its way, since the trunk keeps moving toward the wall. With
-// predict off the wall is taken as it is at the trigger; without an estimate it is the configured
-// one in the shoulder frame of the initial stance (rho = L, mu), as in the paper's Fig. 4.
+//   CONTACT   per arm, while ContactAlpha sees the hand on the wall: alpha every cycle; a hand
+//             that leaves the wall goes back to the planned stiffness (alpha 1) and is scaled
+//             again when it touches again.
+// The wall of eq. 19 (ReachWall):
+//   kStanding (default): the wall as the robot knows it standing, the line x = mu z + rho with
+//             rho = L, mu in the shoulder frame of the initial stance (the paper's Fig. 4 and
+//             Sec. IV: "the position of the wall is known with an accuracy of a few
+//             centimeters"). Planned once, at the trigger. The falling robot's hands meet the wall
+//             before the posture is reached, and the arms' compliance takes the difference
+//             ("the control scheme can handle variations in the distance to the wall and
+//             different configurations reached after the push"); once the robot is back, the
+//             hands are where the plan put them: on the wall.
+//   kEstimated: the wall the hand will meet, the line in the arm's shoulder frame as the robot
+//             estimates it (PlannerInput::wall), predicted for the moment the hand arrives
+//             (reach_time: the drive-limited travel of the posture change) when `predict`, and
+//             planned again every replan_period while the hand is on its way, since the trunk
+//             keeps moving toward the wall. Without an estimate it is the configured wall.
 // The hand is a sphere of hand_radius around the wrist frame (the 2R arm's end point): the plan
 // puts that point hand_radius off the wall, so the sphere touches it.
 // With arms disabled (the stabilizer-only control) the arms stay at rest whatever happens.
@@ -25,11 +35,22 @@
 #include <vector>
 
 #include "wb/planner/contact_alpha.hpp"
+#include "wb/planner/impact.hpp"
 #include "wb/planner/problem.hpp"
 #include "wb/planner/trigger.hpp"
 #include "wb/planner/wall_motion.hpp"
 
 namespace wb::planner {
+
+enum class ReachWall { kStanding, kEstimated };
+const char* reach_wall_name(ReachWall w);
+bool reach_wall_from_name(const std::string& name, ReachWall* w);
+
+// The desired stiffness and the damping in contact: the paper's (K_Cd as configured, one damping
+// constant c) or chosen for each landing from the measured approach (impact.hpp).
+enum class StiffnessMode { kPaper, kImpact };
+const char* stiffness_mode_name(StiffnessMode m);
+bool stiffness_mode_from_name(const std::string& name, StiffnessMode* m);
 
 struct ArmPlannerConfig {
     double wall_distance = 0.30;  // L [m] (shoulder frame, initial stance)
@@ -40,6 +61,8 @@ struct ArmPlannerConfig {
     Mat2 k_cd = (Mat2() << 2000, 0, 0, 10000).finished();
     double k_qf = 120, k_qi_max = 120, k_qi_min = 1;
     double damping_c = 0.04;      // [s] the sampled arm loop's best least damping (core README)
+    StiffnessMode stiffness_mode = StiffnessMode::kPaper;
+    ImpactParams impact;          // kImpact (c_free is damping_c)
     double tau_cap = 50;
     double alpha_min = 0.3;
     Method method = Method::kDefault;
@@ -48,7 +71,9 @@ struct ArmPlannerConfig {
     double rest_k_qi = 10;
     // The hand: a sphere around the wrist frame (the simulation's hand shape, robot_shapes.cpp).
     double hand_radius = 0.03;    // [m]
-    // Where the hand will meet the wall: predicted at its arrival, re-planned while reaching.
+    // The wall eq. 19 is solved for (see the header). kEstimated only: where the hand will meet
+    // the wall, predicted at its arrival, re-planned while reaching.
+    ReachWall reach_wall = ReachWall::kStanding;
     bool predict = true;
     double replan_period = 0.01;  // [s] 0: plan once, at the trigger
     // Reach time of a posture change dq: reach_time_base + max |dq_j| / reach_speed. The drive's
@@ -73,15 +98,25 @@ struct ArmPlannerConfig {
     // is within replan_freeze of its planned point (the last few ms of the reach).
     double replan_max_jump = 0.3;  // [rad]
     double replan_freeze = 0.02;   // [m]
+    ContactParams contact;         // contact, loss, dp reference (hand_radius is set from above)
 };
 
 // What the planner measures each cycle.
 struct PlannerInput {
     double lean = 0;                   // theta of eq. 1 (positive toward the wall) [rad]
-    std::array<Vec2, 2> arm_angles{};  // measured URDF [ShSag, Elbj] per arm
+    std::array<Vec2, 2> arm_angles{{Vec2::Zero(), Vec2::Zero()}};  // measured URDF [ShSag, Elbj]
     std::array<double, 2> arm_sample_t{-1, -1};  // when they were measured (< 0: now)
     bool wall_estimated = false;       // false: the configured wall, static (no estimate)
     std::array<WallMotion, 2> wall{};  // per arm: the wall line in its shoulder frame, now
+    // per arm: the wall's force on the hand (shoulder frame) from the joint torques, when known
+    std::array<bool, 2> hand_force_valid{{false, false}};    // observable at the posture
+    std::array<bool, 2> hand_force_settled{{true, true}};    // the arm quasi-static
+    std::array<Vec2, 2> hand_force{{Vec2::Zero(), Vec2::Zero()}};  // (Eigen does not zero itself)
+    // per arm: the sag of the arm's weight at the stiffness in force, URDF (tau_g / k_q) [rad]
+    std::array<Vec2, 2> rest_offset{{Vec2::Zero(), Vec2::Zero()}};
+    // per arm: how it would land on the wall now (StiffnessMode::kImpact), when known
+    bool impact_known = false;
+    std::array<ImpactInput, 2> impact{};
 };
 
 struct JointCommandOut {
@@ -90,8 +125,10 @@ struct JointCommandOut {
 
 struct PlannerEvent {
     double t;
-    std::string kind;    // "trigger", "optimization", "contact", "alpha"
+    std::string kind;    // "trigger", "optimization", "contact", "contact_lost", "impact"
     std::string detail;  // human-readable, numbers included
+    int arm = -1;        // 0 right, 1 left; -1 both or none (the trigger)
+    int episode = 0;     // contact, contact_lost: 1 the first contact, 2 the next ...
 };
 
 struct PlannerOutput {
@@ -147,7 +184,7 @@ class ArmPlanner {
   std::array<int, 2> plans_{{0, 0}};
   std::array<double, 2> next_replan_{{0, 0}};
   std::vector<ContactAlpha> contact_;
-  std::array<bool, 2> contact_logged_{{false, false}};
+  std::array<double, 2> contact_c_{};  // the damping constant of each arm's contact
   std::vector<PlannerEvent> events_;
   std::vector<PlanRecord> plan_log_;
 };
