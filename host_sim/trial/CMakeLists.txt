@@ -16,7 +16,7 @@ add_library(wb_cli STATIC src/cli.cpp)
 target_include_directories(wb_cli PUBLIC include)
 target_link_libraries(wb_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-add_library(wb_trial STATIC src/lean_estimator.cpp src/lockstep.cpp src/lossy_bus.cpp src/planner_node.cpp
+add_library(wb_trial STATIC src/hand_force.cpp src/lean_estimator.cpp src/lockstep.cpp src/lossy_bus.cpp src/planner_node.cpp
             src/summary.cpp)
 target_include_directories(wb_trial PUBLIC include)
 target_link_libraries(wb_trial PUBLIC wb_sim wb_host_can wb_planner wb_lcmtypes_cpp wb_cli)

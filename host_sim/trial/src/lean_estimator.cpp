@@ -54,6 +54,7 @@ LeanEstimator::LeanEstimator(const LeanEstimatorConfig& c) : c_(c) {
         soles_[i].pose = f.pose;
     }
     shoulder_joint_ = {need_joint(model_, "RShSag"), need_joint(model_, "LShSag")};
+    wrist_ = {model_.frame("r_wrist"), model_.frame("l_wrist")};
     torso_ = model_.body_index("DWYTorso");
     if (torso_ < 0) throw std::runtime_error("lean estimator: model has no DWYTorso");
 }
@@ -78,7 +79,8 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
     root.linear() = Eigen::Quaterniond(s.imu_quat[0], s.imu_quat[1], s.imu_quat[2], s.imu_quat[3])
                         .normalized()
                         .toRotationMatrix();
-    const std::vector<Eigen::Isometry3d> fk = model_.forward_kinematics(joint_angles(s), root);
+    fk_ = model_.forward_kinematics(joint_angles(s), root);
+    const std::vector<Eigen::Isometry3d>& fk = fk_;
     auto corners = [&](int i) {
         const Eigen::Isometry3d sole = fk[soles_[i].body] * soles_[i].pose;
         std::array<Eigen::Vector3d, 4> c;
@@ -130,7 +132,10 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
     if (primed_ && dt > 0) {
         const double a = lowpass(c_.velocity_hz, dt);
         e.com_velocity += a * ((com - com_prev_) / dt - e.com_velocity);
+        const Eigen::Vector3d v_prev = e.shoulder_velocity;
         e.shoulder_velocity += a * ((mid - shoulder_prev_) / dt - e.shoulder_velocity);
+        e.shoulder_acceleration += lowpass(c_.acceleration_hz, dt) *
+                                   ((e.shoulder_velocity - v_prev) / dt - e.shoulder_acceleration);
     }
     com_prev_ = com;
     shoulder_prev_ = mid;
@@ -149,6 +154,7 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
 
     // The torso frame (the arms' sagittal frame, eq. 13) and the wall in it, per shoulder.
     const Eigen::Matrix3d torso = fk[torso_].linear();
+    torso_rot_ = torso;
     e.torso_pitch = sim::body_pitch(torso);
     const Eigen::Vector3d xs = torso.col(0), zs = torso.col(2);
     if (!primed_) {
@@ -177,6 +183,28 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
         w.rho = rho;
         w.mu = mu;
     }
+    // The landing (impact.hpp): the robot turning about its soles' front edge, the y line at the
+    // toes' mean x on the floor.
+    double toe = 0;
+    for (int i = 0; i < 2; ++i) {
+        const Eigen::Isometry3d sole = fk[soles_[i].body] * soles_[i].pose;
+        toe += 0.5 * (pelvis + sole * Eigen::Vector3d(c_.toe, 0, 0)).x();
+    }
+    double inertia = 0;
+    for (size_t b = 0; b < model_.bodies().size(); ++b) {
+        const sim::Body& body = model_.bodies()[b];
+        const Eigen::Vector3d c = pelvis + fk[b] * body.com;
+        const Eigen::Matrix3d R = fk[b].linear();
+        inertia += body.mass * ((c.x() - toe) * (c.x() - toe) + (c.z() - floor_z) * (c.z() - floor_z)) +
+                   (R * body.inertia * R.transpose())(1, 1);
+    }
+    e.pivot_inertia = inertia;
+    e.approach_speed = -wall_n_.dot(e.shoulder_velocity);
+    e.shoulder_height = mid.z() - floor_z;
+    e.clearance = wall_n_.dot(mid) - wall_d_ - c_.trunk_front;
+    for (int a = 0; a < 2; ++a)
+        e.hand_height[a] = (pelvis + fk[wrist_[a].body] * wrist_[a].pose.translation()).z() -
+                           floor_z;
     e.valid = true;
     primed_ = true;
     return e;

@@ -41,12 +41,20 @@ bool same(const planner::JointCommandOut& a, const planner::JointCommandOut& b) 
 
 }  // namespace
 
+PlannerNodeConfig believed(const PlannerNodeConfig& cfg) {
+  PlannerNodeConfig b = cfg;
+  b.arm.wall_distance += cfg.wall_belief_offset;
+  b.wall_belief_offset = 0;
+  return b;
+}
+
 PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, wb_bus* robot, lcm::LCM* lcm,
                          RobotBusSync* sync, std::vector<int> nodes)
-    : cfg_(cfg),
+    : cfg_(believed(cfg)),
       master_(robot, nodes),
-      planner_(cfg.arm),
-      lean_(lean_config(cfg)),
+      planner_(cfg_.arm),
+      lean_(lean_config(cfg_)),
+      hand_force_(lean_.model()),
       lcm_(lcm),
       sync_(sync),
       nodes_(std::move(nodes)),
@@ -126,8 +134,10 @@ void PlannerNode::publish_alpha(double t, int arm, const planner::PlannerOutput&
   const planner::ContactAlpha* ca = planner_.contact(arm);
   if (!ca) return;
   if (ca->in_contact()) {
-    rec_.alpha_min[arm] = std::min(rec_.alpha_min[arm], out.alpha[arm]);
-    rec_.alpha_max[arm] = std::max(rec_.alpha_max[arm], out.alpha[arm]);
+    const double a = out.alpha[arm];
+    rec_.alpha_min[arm] = std::min(rec_.alpha_min[arm], a);
+    rec_.alpha_max[arm] = std::max(rec_.alpha_max[arm], a);
+    ++rec_.alpha_counts[arm][a <= cfg_.arm.alpha_min ? 0 : a >= 1 ? 2 : 1];
   }
   if (!lcm_ && !log_) return;
   wallbrace::alpha_t m{};
@@ -135,16 +145,24 @@ void PlannerNode::publish_alpha(double t, int arm, const planner::PlannerOutput&
   m.seq = seq_alpha_++;
   m.arm = arm;
   m.in_contact = ca->in_contact();
+  m.episode = ca->episodes();
   m.alpha = out.alpha[arm];
-  const planner::Result& r = planner_.optimization(arm);
-  const planner::Vec2 fcs = r.k_c * ca->dp();       // eq. 20
-  const planner::Vec2 fcd = cfg_.arm.k_cd * ca->dp();  // eq. 21
+  m.alpha_eq22 = ca->in_contact() ? ca->last().unclamped : 1.0;
+  m.wall_gap = ca->wall_gap();
+  m.force_valid = force_[arm].valid;
+  m.force_settled =
+      force_[arm].inertial_torque.cwiseAbs().maxCoeff() <= HandForceEstimator::kQuasiStaticTorque;
+  for (int i = 0; i < 2; ++i) m.hand_force[i] = force_[arm].f[i];
+  const planner::Vec2 fcs = ca->obtained() * ca->dp();  // eq. 20
+  const planner::Vec2 fcd = ca->desired() * ca->dp();   // eq. 21
   for (int i = 0; i < 2; ++i) {
     m.dp[i] = ca->dp()[i];
     m.f_c_star[i] = fcs[i];
     m.f_cd[i] = fcd[i];
     m.hand[i] = ca->hand()[i];
     m.contact_point[i] = ca->contact_point()[i];
+    m.reference[i] = ca->reference()[i];
+    for (int j = 0; j < 2; ++j) m.k_cd[i][j] = ca->desired()(i, j);
     m.q[i] = angles[arm][i];
     m.k_q[i] = master_.telemetry(node_of(arm, i)).k_q;
   }
@@ -183,28 +201,70 @@ void PlannerNode::on_state(const wallbrace::robot_state_t& s) {
   in.arm_sample_t = sample_t;
   in.wall_estimated = true;
   in.wall = est.wall;
+  // how a hand would land now (impact.hpp), from the same estimate
+  in.impact_known = true;
+  for (int arm = 0; arm < 2; ++arm) {
+    planner::ImpactInput& im = in.impact[arm];
+    im.approach_speed = est.approach_speed;
+    im.shoulder_height = est.shoulder_height;
+    im.hand_height = est.hand_height[arm];
+    im.clearance = est.clearance;
+    im.pivot_inertia = est.pivot_inertia;
+    const double mu = est.wall[arm].mu;
+    im.normal = planner::Vec2(-1, mu) / std::sqrt(1 + mu * mu);
+  }
+  // the wall's force on each hand from the boards' spring torques (the SEA as torque sensor)
+  std::array<double, 4> tau_s{}, qd{}, tl_t{};
+  for (int k = 0; k < 4; ++k) {
+    const JointTelemetry& tl = master_.telemetry(k + 1);
+    tau_s[k] = tl.tau_s;
+    qd[k] = tl.q_dot;
+    tl_t[k] = tl.t;
+  }
+  // the wall's force acts on the hand sphere where it touches: its radius along the normal
+  std::array<Eigen::Vector2d, 2> touch;
+  for (int arm = 0; arm < 2; ++arm) {
+    const double mu = est.wall[arm].mu;
+    touch[arm] = cfg_.arm.hand_radius * Eigen::Vector2d(1, -mu) / std::sqrt(1 + mu * mu);
+  }
+  force_ = hand_force_.estimate(lean_.link_poses(), lean_.torso_rotation(), tau_s, qd, tl_t,
+                               est.shoulder_acceleration, touch);
+  for (int arm = 0; arm < 2; ++arm) {
+    // the contact rules take the force only where the quasi-static balance holds: not in an
+    // impact, whose accelerations the 5 ms telemetry does not resolve (hand_force.hpp)
+    in.hand_force_valid[arm] = force_[arm].valid;
+    in.hand_force_settled[arm] =
+        force_[arm].inertial_torque.cwiseAbs().maxCoeff() <= HandForceEstimator::kQuasiStaticTorque;
+    in.hand_force[arm] = force_[arm].f;
+    for (int j = 0; j < 2; ++j) {
+      // the impedance holds the weight at an offset tau_g / k_q from its setpoint (eq. 17's
+      // stiffness in force, as the board reports it after eq. 24)
+      const double k_q = std::max(master_.telemetry(node_of(arm, j)).k_q, 1.0);
+      in.rest_offset[arm][j] = force_[arm].gravity_torque(j) / k_q;
+    }
+  }
   rec_.max_lean = std::max(rec_.max_lean, est.theta);
   const planner::PlannerOutput out = planner_.update(t, in);
   for (const planner::PlannerEvent& e : planner_.take_events()) {
-    int arm = -1;
+    const int arm = e.arm;
     double value = 0;
     if (e.kind == "trigger") {
       rec_.trigger_time = e.t;
       value = est.theta;
-    } else if (e.kind == "contact" || e.kind == "optimization") {
-      arm = e.detail.rfind("right", 0) == 0 ? 0 : 1;
-      if (e.kind == "contact") {
+    } else if (e.kind == "contact" || e.kind == "contact_lost") {
+      value = e.episode;
+      rec_.contact_changes[arm].push_back({e.t, e.kind == "contact"});
+      if (e.kind == "contact" && e.episode == 1) {
         rec_.contact_time[arm] = e.t;
         rec_.final_plan[arm] = planner_.optimization(arm);
         rec_.plans[arm] = planner_.plans(arm);
       }
+    } else if (e.kind == "optimization") {
       value = e.t;
-      if (e.kind == "optimization") {
-        rec_.optimized = true;
-        if (arm == 0) rec_.result = planner_.first_optimization(0);
-        if (planner_.first_optimization(arm).fallback)
-          event(e.t, "fallback", arm, 0, planner_.first_optimization(arm).message);
-      }
+      rec_.optimized = true;
+      if (arm == 0) rec_.result = planner_.first_optimization(0);
+      if (planner_.first_optimization(arm).fallback)
+        event(e.t, "fallback", arm, 0, planner_.first_optimization(arm).message);
     }
     event(e.t, e.kind, arm, value, e.detail);
   }
@@ -301,14 +361,21 @@ std::string kcd_problem(const planner::Mat2& k) {
   return "";
 }
 
-void check_planner_config(const PlannerNodeConfig& cfg) {
+void check_planner_config(const PlannerNodeConfig& given) {
+  if (!(std::fabs(given.wall_belief_offset) <= 0.2))
+    throw std::invalid_argument("--wall-belief-offset: " + number_text(given.wall_belief_offset) +
+                                " m is out of range; expected a number in [-0.2, 0.2]");
+  const PlannerNodeConfig cfg = believed(given);
   const planner::ArmPlannerConfig& a = cfg.arm;
+  if (!(a.wall_distance >= 0.05))
+    throw std::invalid_argument("--wall-belief-offset: the believed wall distance L + offset = " +
+                                number_text(a.wall_distance) + " m must be >= 0.05 m");
   if (!(a.com_height > 0))
     throw std::invalid_argument("--com-height: h = " + number_text(a.com_height) +
                                 " must be > 0 (eq. 1)");
   if (!(a.x_star < a.wall_distance))
     throw std::invalid_argument("--x-star: x* = " + number_text(a.x_star) +
-                                " m must be less than the wall distance L = " +
+                                " m must be less than the (believed) wall distance L = " +
                                 number_text(a.wall_distance) + " m (eq. 1: theta_th = "
                                 "atan((L - x*) / h))");
   if (!(a.debounce_s >= 0))
@@ -351,6 +418,14 @@ void add_planner_options(CLI::App& app, PlannerNodeConfig* cfg) {
   add_number(app, "--k-qi-max", &a.k_qi_max, "eq. 18 bound [Nm/rad]")->group(g);
   add_number(app, "--k-qi-min", &a.k_qi_min, "eq. 18 lower bound [Nm/rad]")->group(g);
   add_number(app, "--damping-c", &a.damping_c, "d = c k_q [s]")->group(g);
+  app.add_option_function<std::string>(
+         "--stiffness-mode",
+         [&a](const std::string& v) { planner::stiffness_mode_from_name(v, &a.stiffness_mode); },
+         "the desired stiffness and damping in contact: paper (K_Cd as given, d = c k_q) or "
+         "impact (K_Cd raised and c chosen per landing from the measured approach)")
+      ->check(CLI::IsMember({"paper", "impact"}))
+      ->default_str(planner::stiffness_mode_name(a.stiffness_mode))
+      ->group(g);
   add_number(app, "--tau-cap", &a.tau_cap, "setpoint torque cap [Nm]")
       ->check(number_in(0, 1000))
       ->group(g);
@@ -390,8 +465,29 @@ void add_planner_options(CLI::App& app, PlannerNodeConfig* cfg) {
       ->default_str(lean_source_name(cfg->lean_source))
       ->group(g);
   app.add_option_function<std::string>(
+         "--reach-wall",
+         [&a](const std::string& v) { planner::reach_wall_from_name(v, &a.reach_wall); },
+         "the wall eq. 19 is solved for: standing (as the robot knows it standing, rho = L: the "
+         "paper's) or estimated (where the falling robot will meet it, --predict)")
+      ->check(CLI::IsMember({"standing", "estimated"}))
+      ->default_str(planner::reach_wall_name(a.reach_wall))
+      ->group(g);
+  add_number(app, "--wall-belief-offset", &cfg->wall_belief_offset,
+             "the robot believes the wall at L + this [m] (the paper: known to a few cm)")
+      ->group(g);
+  app.add_option_function<std::string>(
+         "--dp-reference",
+         [&a](const std::string& v) {
+           planner::dp_reference_from_name(v.c_str(), &a.contact.dp_from);
+         },
+         "dp of eq. 20 from the plan's hand position (the impedance's equilibrium) or from the "
+         "hand at contact")
+      ->check(CLI::IsMember({"plan", "contact"}))
+      ->default_str(planner::dp_reference_name(a.contact.dp_from))
+      ->group(g);
+  app.add_option_function<std::string>(
          "--predict", [&a](const std::string& v) { a.predict = v == "on"; },
-         "plan for the wall where it will be when the hand arrives")
+         "--reach-wall estimated: plan for the wall where it will be when the hand arrives")
       ->check(CLI::IsMember({"on", "off"}))
       ->default_str(a.predict ? "on" : "off")
       ->group(g);

@@ -82,7 +82,10 @@ namespace {
 using Json = nlohmann::ordered_json;  // keys in the order written
 
 // A time that may not have happened: null when negative.
-Json maybe_time(double t) { return t < 0 ? Json() : Json(t); }
+// Sim times to the microsecond, the clock's resolution (LCM utime): the planner's cycle times
+// are sums of 2 ms steps, whose binary rounding would print 0.9259999999999999 for 0.926.
+double sim_time(double t) { return std::round(t * 1e6) / 1e6; }
+Json maybe_time(double t) { return t < 0 ? Json() : Json(sim_time(t)); }
 
 std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
@@ -163,8 +166,24 @@ std::string planner_summary_json(const PlannerNode& p) {
     fp["k_qi"] = {f.k_qi[0], f.k_qi[1]};
   }
   for (int arm = 0; arm < 2; ++arm) {
-    w["alpha_range"][arm == 0 ? "right" : "left"] =
+    const char* name = arm == 0 ? "right" : "left";
+    w["alpha_range"][name] =
         r.alpha_max[arm] < 0 ? Json() : Json({r.alpha_min[arm], r.alpha_max[arm]});
+    // the in-contact cycles with alpha at alpha_min, strictly between its bounds, at 1
+    const auto& n = r.alpha_counts[arm];
+    const double all = static_cast<double>(n[0] + n[1] + n[2]);
+    Json& f = w["alpha_in_contact"][name];
+    f["cycles"] = n[0] + n[1] + n[2];
+    f["at_min"] = all > 0 ? Json(n[0] / all) : Json();
+    f["between"] = all > 0 ? Json(n[1] / all) : Json();
+    f["at_max"] = all > 0 ? Json(n[2] / all) : Json();
+    // every contact of the hand as the planner saw it: [touched, left] (null: to the end)
+    Json spans = Json::array();
+    for (const auto& [t, on] : r.contact_changes[arm]) {
+      if (on) spans.push_back(Json({sim_time(t), nullptr}));
+      else if (!spans.empty()) spans.back()[1] = sim_time(t);
+    }
+    w["contacts_s"][name] = spans;
   }
   for (int k = 0; k < 4; ++k) w["rejected_frames"][std::to_string(k + 1)] = st.board_rejected[k];
   w["decode_errors"] = st.decode_errors;

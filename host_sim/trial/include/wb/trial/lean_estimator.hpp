@@ -48,6 +48,10 @@ struct LeanEstimatorConfig {
     // 0.10 m wide; models/coman/README.md and the simulation's foot shapes).
     double toe = 0.13, heel = -0.07, half_width = 0.05;
     double contact_band = 0.002;     // [m] corners this close to the sole's lowest are on the floor
+    // The trunk's front (the chest) ahead of the shoulder axes: the chest box of the simulated
+    // COMAN, 0.14 m deep around 0.055 m ahead of the torso frame, whose shoulder axes are at
+    // -0.015 m (host_sim/sim robot_shapes.cpp, the URDF's RShSag origin) [m]
+    double trunk_front = 0.07;
     double velocity_hz = 30.0;       // low-pass of the velocities (design: 500 Hz samples)
     double acceleration_hz = 15.0;   // low-pass of the accelerations (design)
 };
@@ -58,12 +62,18 @@ struct LeanEstimate {
     Eigen::Vector3d com = Eigen::Vector3d::Zero(), com_velocity = Eigen::Vector3d::Zero();
     Eigen::Vector3d shoulder = Eigen::Vector3d::Zero();  // midpoint of the shoulder axes
     Eigen::Vector3d shoulder_velocity = Eigen::Vector3d::Zero();
+    Eigen::Vector3d shoulder_acceleration = Eigen::Vector3d::Zero();  // the arms' base
     double omega0 = 0;               // sqrt(g / z_com) [1/s]
     double capture_point = 0;        // xi, world x [m]
     double travel = 0;               // x of eq. 1: xi (or x_com) minus its start value [m]
     double theta = 0;                // atan(travel / h) [rad]
     double torso_pitch = 0;          // from the IMU and the waist encoder [rad]
     std::array<planner::WallMotion, 2> wall;  // per arm: 0 right, 1 left
+    // How the robot would land on the wall now (host_sim/planner impact.hpp): the shoulders'
+    // speed toward the wall and height above the floor, the trunk's clearance to the wall at
+    // the shoulders, the body's inertia about the soles' front edge, each hand's height.
+    double approach_speed = 0, shoulder_height = 0, clearance = 0, pivot_inertia = 0;
+    std::array<double, 2> hand_height{};
 };
 
 class LeanEstimator {
@@ -72,6 +82,11 @@ public:
     const LeanEstimate& update(const wallbrace::robot_state_t& s);
     const LeanEstimate& estimate() const { return e_; }
     const LeanEstimatorConfig& config() const { return c_; }
+    const sim::RobotModel& model() const { return model_; }
+    // The last update's link-frame poses of every body in the world-aligned frame of the pelvis
+    // (the IMU attitude; origin at the pelvis), and the torso's rotation in it.
+    const std::vector<Eigen::Isometry3d>& link_poses() const { return fk_; }
+    const Eigen::Matrix3d& torso_rotation() const { return torso_rot_; }
 
 private:
     struct Sole {
@@ -86,11 +101,14 @@ private:
     std::vector<int> joint_of_message_;  // message joint index -> model joint (-1: unknown)
     std::array<Sole, 2> soles_;
     std::array<int, 2> shoulder_joint_{};
+    std::array<sim::Frame, 2> wrist_;  // the hands (r_wrist, l_wrist)
     int torso_ = -1;
     Eigen::Vector3d wall_n_ = Eigen::Vector3d::Zero();
     double wall_d_ = 0;
     double travel0_ = 0;
     LeanEstimate e_;
+    std::vector<Eigen::Isometry3d> fk_;
+    Eigen::Matrix3d torso_rot_ = Eigen::Matrix3d::Identity();
     // filter state
     bool primed_ = false;
     Eigen::Vector3d com_prev_ = Eigen::Vector3d::Zero(), shoulder_prev_ = Eigen::Vector3d::Zero();

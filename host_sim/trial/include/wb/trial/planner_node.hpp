@@ -28,6 +28,7 @@
 #include "can_master.hpp"
 #include "wb/sim/event_log.hpp"
 #include "wb/planner/arm_planner.hpp"
+#include "wb/trial/hand_force.hpp"
 #include "wb/trial/lean_estimator.hpp"
 #include "wb/trial/lockstep.hpp"
 
@@ -58,19 +59,30 @@ struct PlannerNodeConfig {
     // a board that restarts rejoins through the enable sequence (CanMaster::set_rejoin): an
     // arm is worth more to a falling robot than a latched SAFE (the sequence never clears FAULT)
     bool rejoin = true;
+    // What the robot believes of the wall: it is at L + wall_belief_offset (arm.wall_distance is
+    // the configured L, where the simulation puts it). The paper's robot knows it "with an
+    // accuracy of a few centimeters"; eq. 1, eq. 19 and the estimator all use the belief.
+    double wall_belief_offset = 0;  // [m]
     PlannerChannels channels;
 };
+
+// The configuration as the planner uses it: the wall at the robot's belief (L + offset).
+PlannerNodeConfig believed(const PlannerNodeConfig& cfg);
 
 // What the trial summary needs from the planner, kept as it runs.
 struct PlannerRecord {
     double trigger_time = -1;
     std::array<double, 2> contact_time{{-1, -1}};
     std::array<double, 2> alpha_min{{2, 2}}, alpha_max{{-1, -1}};  // over in-contact cycles
+    // in-contact cycles per arm with alpha at alpha_min, strictly between the bounds, at 1
+    std::array<std::array<int64_t, 3>, 2> alpha_counts{};
     bool optimized = false;
     planner::Result result;  // arm 0's plan at the trigger
     // per arm: the plan in force at contact (the last re-plan), its wall line, how many plans
     std::array<planner::Result, 2> final_plan{};
     std::array<int, 2> plans{{0, 0}};
+    // per arm: every change of the contact state (t, true: touched, false: left the wall)
+    std::array<std::vector<std::pair<double, bool>>, 2> contact_changes;
     double max_lean = 0;     // theta of eq. 1 over the trial [rad]
     std::vector<std::string> master_events;
 };
@@ -107,6 +119,8 @@ class PlannerNode {
   CanMaster master_;
   planner::ArmPlanner planner_;
   LeanEstimator lean_;
+  HandForceEstimator hand_force_;  // on lean_'s model
+  std::array<HandForce, 2> force_{};
   lcm::LCM* lcm_;
   sim::EventLogWriter* log_ = nullptr;
   RobotBusSync* sync_;
