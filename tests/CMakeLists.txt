@@ -147,6 +147,11 @@ add_test(NAME pytest_faults
 set_tests_properties(pytest_faults PROPERTIES
   ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
   TIMEOUT 2400)  # measured 800-1010 s on 2 shared cores
+# The paper's second half: leaning on the wall under further pushes, alpha, contact that ends.
+add_test(NAME pytest_leaning
+         COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_leaning.py)
+set_tests_properties(pytest_leaning PROPERTIES
+  ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 1500)
 add_test(NAME pytest_physics
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
 set_tests_properties(pytest_physics PROPERTIES

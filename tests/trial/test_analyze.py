@@ -316,7 +316,7 @@ def test_config_of_a_bare_wb_sim_is_understood():
                                          "distance = 0.4\nincline = 0.1\n")
     assert err is None
     assert cfg["wall"] == {"distance_m": 0.4, "incline_mu": 0.1, "friction": 0.8,
-                           "present": False}
+                          "present": False, "belief_offset_m": 0.0}
     assert "trigger.x_star_m" in dflt and "wall.distance_m" not in dflt
     assert series.parse_config("not = toml = at all")[0] is None
 

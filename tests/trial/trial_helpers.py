@@ -69,6 +69,23 @@ def close(a, b, path=""):
 
 
 
+def trial_and_analysis(tmp: Path, cfg: Path, timeout: float = 1200) -> tuple[Path, dict, dict]:
+    """Runs the trial in-process (no report), then the analysis of its log: (folder, summary,
+    analysis); the analysis's details are in folder/analysis/analysis.json."""
+    out = tmp / "trial"
+    env = dict(os.environ, WB_BIN=str(BIN), MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-m", "tools.trial.run", str(cfg), "--out", str(out),
+                        "--transport", "inproc", "--no-report"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stderr[-3000:]
+    s = json.loads((out / "summary.json").read_text())
+    r = subprocess.run([sys.executable, "-m", "tools.trial.analyze", str(out), "--json",
+                        "--no-gif", "--out", str(out / "analysis")], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return out, s, json.loads(r.stdout)
+
+
 def log_analysis(out: Path) -> dict:
     env = dict(os.environ, MPLBACKEND="Agg")
     r = subprocess.run([sys.executable, "-m", "tools.trial.analyze", str(out), "--json",

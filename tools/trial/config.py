@@ -80,6 +80,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "incline_mu": F("float", 0.0, "mu of the wall line x = mu z + rho", -1.0, 1.0),
         "friction": F("float", 0.8, "Coulomb friction of the wall contact", 0.0, 2.0),
         "present": F("bool", True, "false: no wall at all"),
+        "belief_offset_m": F("float", 0.0, "what the robot believes: the wall at distance_m + this "
+                             "(the paper's robot knows it 'with an accuracy of a few "
+                             "centimeters'); eq. 1, eq. 19 and the estimator use the belief, the "
+                             "simulation the wall", -0.2, 0.2),
     },
     "push": {
         "start_s": F("float", 0.5, "start time", 0.0, 120.0),
@@ -102,10 +106,15 @@ SCHEMA: dict[str, dict[str, Field]] = {
                          choices=("shoulder_capture", "capture_point", "com")),
     },
     "reach": {
-        "predict": F("bool", True, "plan for the wall where it will be when the hand arrives "
-                     "(the trunk keeps moving)"),
-        "replan_period_s": F("float", 0.01, "re-plan while reaching this often (0: once, at the "
-                             "trigger)", 0.0, 0.1),
+        "wall": F("str", "standing", "the wall eq. 19 is solved for: standing (as the robot "
+                  "knows it standing, rho = L in the shoulder frame of the initial stance: the "
+                  "paper's; planned once, at the trigger) or estimated (where the falling robot "
+                  "will meet it, from its odometry: predict, replan_period_s)",
+                  choices=("standing", "estimated")),
+        "predict": F("bool", True, "reach.wall = estimated: plan for the wall where it will be "
+                     "when the hand arrives (the trunk keeps moving)"),
+        "replan_period_s": F("float", 0.01, "reach.wall = estimated: re-plan while reaching this "
+                             "often (0: once, at the trigger)", 0.0, 0.1),
         "approach_clear": F("bool", True, "only postures reached without the hand or elbow "
                             "touching the wall on the way"),
     },
@@ -118,10 +127,19 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "damping_c": F("float", 0.04, "damping constant c: d = c k_q (0.04: the best least "
                        "damping of the sampled arm loop, firmware/core README)", 0.0, 0.12),
         "method": F("str", "default", "optimization method", choices=("default", "paper")),
+        "mode": F("str", "paper", "the desired stiffness and the damping while a hand is on the "
+                  "wall: paper (kcd as given, d = c k_q with damping_c) or impact (for each "
+                  "landing, from the approach the robot measures: kcd raised along the wall's "
+                  "normal to what stops the trunk before the wall, and c for critical damping; "
+                  "host_sim/planner impact.hpp)", choices=("paper", "impact")),
     },
     "alpha": {
         "min": F("float", 0.3, "alpha_min", 0.05, 1.0),
         "rate_hz": F("float", 200.0, "alpha update rate", 200.0, 1000.0),
+        "dp_reference": F("str", "plan", "dp of eq. 20 from: plan (where the planned posture "
+                          "holds the hand under the arm's own weight: the impedance's equilibrium, "
+                          "x_d of eq. 4) or contact (the hand where the contact began)",
+                          choices=("plan", "contact")),
     },
     "arms": {
         "enabled": F("bool", True, "false: stabilizer-only control, arms stay down"),

@@ -4,8 +4,12 @@ pitch.png       trunk pitch against time, theta_th, and the events (pushes, trig
                 fall), with the stretches where WB_STATE messages are missing shaded
 ellipses.png    Fig. 4: desired and obtained stiffness ellipses of each arm's WB_PLAN
 hand_stiffness.png  Fig. 6: hand poses (x, z) from WB_ALPHA coloured by the joint stiffness
-alpha_dp.png    Fig. 7: alpha against |dp| while in contact
-filmstrip.png   Fig. 8: stick-figure frames in the x-z plane with floor, wall and time
+alpha_map.png   Fig. 7 as the paper draws it: alpha (eq. 22) as a function of dp over the plane
+                from the plan's K_C and K_Cd (a ZX map and a side view of the surface), with
+                the trial's in-contact samples on it
+alpha_dp.png    alpha against |dp| while in contact
+filmstrip.png   Fig. 8: stick-figure frames in the x-z plane with floor, wall and time, at the
+                trial's events (pushes, trigger, contacts), the hands on the wall marked
 trial.gif       the stick figure animated (subsampled, a few seconds)
 
 Each function returns None when it wrote the file, else the reason it could not (no data of that
@@ -23,6 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib import animation  # noqa: E402
 
+from .alpha_map import alpha_field  # noqa: E402
 from .ellipses import draw_stiffness  # noqa: E402
 from .series import Trial  # noqa: E402
 
@@ -167,7 +172,8 @@ def hand_stiffness(tr: Trial, out: Path) -> str | None:
 
 
 def alpha_dp(tr: Trial, out: Path) -> str | None:
-    """Fig. 7: alpha against the hand displacement |dp| from the contact point, in contact."""
+    """alpha against the size of the hand displacement |dp| in contact (eq. 22 depends on its
+    direction only, Fig. 7 draws that)."""
     arms = [a for a in (0, 1) if tr.alpha[a].in_contact.any()]
     if not arms:
         return "no WB_ALPHA message in contact"
@@ -181,6 +187,61 @@ def alpha_dp(tr: Trial, out: Path) -> str | None:
     ax.set_ylabel("$\\alpha$")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    _save(fig, out)
+    return None
+
+
+def _alpha_min(tr: Trial) -> float:
+    from .config import SCHEMA
+    return float(tr.config["alpha"]["min"]) if tr.config else SCHEMA["alpha"]["min"].default
+
+
+def alpha_map(tr: Trial, out: Path) -> str | None:
+    """Fig. 7 (the paper's (a) ZX view and (b) side view): per arm in contact, eq. 22 over the
+    plane of displacements dp from the plan in force (its K_C and the desired K_Cd, bounded to
+    [alpha_min, 1]), and the trial's in-contact samples (dp, alpha) on it."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
+    arms = [a for a in (0, 1) if tr.alpha[a].in_contact.any()]
+    if not arms:
+        return "no WB_ALPHA message in contact"
+    lo = _alpha_min(tr)
+    fig = plt.figure(figsize=(11, 4.6 * len(arms)), layout="constrained")
+    for row, arm in enumerate(arms):
+        a = tr.alpha[arm]
+        c = a.in_contact
+        t_first = float(a.t[c][0])
+        plans = [p for p in tr.plans if p.arm == arm and p.utime / 1e6 <= t_first + 1e-9]
+        if not plans:
+            return f"no WB_PLAN of the {ARM_NAMES[arm]} arm before its contact"
+        p = plans[-1]
+        dp = a.dp[c]
+        r = max(0.01, 1.15 * float(np.abs(dp).max()))
+        g = np.linspace(-r, r, 241)
+        dx, dz = np.meshgrid(g, g)
+        field, _ = alpha_field(p.k_c, p.k_cd, dx, dz, lo)
+        ax = fig.add_subplot(len(arms), 2, 2 * row + 1)
+        im = ax.pcolormesh(1e3 * dx, 1e3 * dz, field, cmap="viridis", vmin=lo, vmax=1.0,
+                           shading="auto")
+        ax.plot(1e3 * dp[:, 0], 1e3 * dp[:, 1], ".", color="tab:red", ms=3,
+                label=f"trial, in contact ({c.sum()} cycles)")
+        ax.set_aspect("equal")
+        ax.set_xlabel("$\\Delta p_x$ [mm] (toward the wall)")
+        ax.set_ylabel("$\\Delta p_z$ [mm] (up)")
+        ax.set_title(f"(a) {ARM_NAMES[arm]} arm: $\\alpha(\\Delta p)$, ZX view", fontsize=9)
+        ax.legend(loc="lower left", fontsize=7)
+        fig.colorbar(im, ax=ax, label="$\\alpha$ (eq. 22, in [$\\alpha_{min}$, 1])")
+        ax3 = fig.add_subplot(len(arms), 2, 2 * row + 2, projection="3d")
+        ax3.plot_surface(1e3 * dx[::6, ::6], 1e3 * dz[::6, ::6], field[::6, ::6],
+                         cmap="viridis", vmin=lo, vmax=1.0, linewidth=0, alpha=0.75)
+        ax3.scatter(1e3 * dp[:, 0], 1e3 * dp[:, 1], a.alpha[c], color="tab:red", s=4)
+        ax3.view_init(elev=8, azim=-60)
+        ax3.set_xlabel("$\\Delta p_x$ [mm]", fontsize=8)
+        ax3.set_ylabel("$\\Delta p_z$ [mm]", fontsize=8)
+        ax3.set_zlabel("$\\alpha$", fontsize=8)
+        ax3.set_zlim(0, 1.05)
+        ax3.set_title(f"(b) side view; plan at {p.utime / 1e6:.3f} s, "
+                      f"$K_C$ = [[{p.k_c[0][0]:.0f}, {p.k_c[0][1]:.0f}], [{p.k_c[1][0]:.0f}, "
+                      f"{p.k_c[1][1]:.0f}]] N/m", fontsize=8)
     _save(fig, out)
     return None
 
@@ -242,12 +303,69 @@ def frame_indices(tr: Trial, n: int) -> list[int]:
     return [int(min(np.searchsorted(tr.t, tt), len(tr.t) - 1)) for tt in times]
 
 
-def filmstrip(tr: Trial, out: Path, n: int = 8) -> str | None:
-    """Fig. 8: n stick-figure frames side by side (sagittal plane, right side red, left blue)."""
+def key_frame_indices(tr: Trial, n: int) -> list[int]:
+    """Up to n states at what happens in the trial: the start, each push's start and middle,
+    the trigger, the hands' contacts (just after each touch, the middle of each stay on the
+    wall), the fall and the end; filled with evenly spaced states, thinned evenly when there
+    are more, none two within 50 ms."""
+    if not len(tr.t):
+        return []
+    t0, t1 = float(tr.t[0]), float(tr.t[-1])
+    starts = {p.index: p.utime / 1e6 for p in tr.pushes if p.started}
+    want = [t0, t1]
+    for p in tr.pushes:
+        if not p.started and p.index in starts:
+            a = starts[p.index]
+            want += [a, 0.5 * (a + p.utime / 1e6)]
+    trig = tr.first_event("trigger")
+    if trig is not None:
+        want.append(trig.utime / 1e6)
+    for arm in (0, 1):
+        spans, on = [], None
+        for e in tr.events:
+            if e.arm == arm and e.kind == "contact":
+                on = e.utime / 1e6
+            elif e.arm == arm and e.kind == "contact_lost" and on is not None:
+                spans.append((on, e.utime / 1e6))
+                on = None
+        if on is not None:
+            spans.append((on, t1))
+        for a, b in spans:
+            want += [a + 0.02, 0.5 * (a + b)]
+    if tr.fallen.any():
+        want.append(float(tr.t[np.argmax(tr.fallen)]))
+    want = sorted(w for w in want if t0 <= w <= t1)
+    picked: list[float] = []
+    for w in want:
+        if not picked or w - picked[-1] >= 0.05:
+            picked.append(w)
+    if len(picked) > n:
+        keep = np.linspace(0, len(picked) - 1, n).round().astype(int)
+        picked = [picked[k] for k in keep]
+    for w in np.linspace(t0, t1, n + 2)[1:-1]:
+        if len(picked) >= n:
+            break
+        if all(abs(w - p) >= 0.05 for p in picked):
+            picked.append(float(w))
+    picked.sort()
+    return [int(min(np.searchsorted(tr.t, w), len(tr.t) - 1)) for w in picked]
+
+
+def _on_wall(tr: Trial, i: int) -> str:
+    """Which hands the wall pushes on in state i (ground truth)."""
+    f = np.linalg.norm(tr.hand_wall_force[i], axis=1) > 0
+    hands = [name for arm, name in ARM_NAMES.items() if f[arm]]
+    return "hands on the wall" if len(hands) == 2 else (f"{hands[0]} hand on the wall"
+                                                       if hands else "")
+
+
+def filmstrip(tr: Trial, out: Path, n: int = 12) -> str | None:
+    """Fig. 8: n stick-figure frames at the trial's events (sagittal plane, right side red, left
+    blue), each with its time, what happened last and whether the hands are on the wall."""
     if not len(tr.t) or not tr.point_names:
         return "no stick-figure points in WB_STATE"
-    idx = frame_indices(tr, n)
-    cols = min(len(idx), 4)
+    idx = key_frame_indices(tr, n)
+    cols = min(len(idx), 6)
     rows = math.ceil(len(idx) / cols)
     xlim, zlim = _scene_limits(tr)
     w = 3.2 * (xlim[1] - xlim[0]) / (zlim[1] - zlim[0]) + 0.3  # panels as wide as the scene
@@ -257,8 +375,9 @@ def filmstrip(tr: Trial, out: Path, n: int = 8) -> str | None:
             ax.axis("off")
             continue
         i = idx[k]
-        ph = _phase(tr, tr.t[i])
-        _draw_scene(ax, tr, i, xlim, zlim, f"{k + 1}: t = {tr.t[i]:.2f} s" + (f"\n{ph}" if ph else ""))
+        lines = [f"{k + 1}: t = {tr.t[i]:.3f} s"] + [x for x in (_phase(tr, tr.t[i]),
+                                                                 _on_wall(tr, i)) if x]
+        _draw_scene(ax, tr, i, xlim, zlim, "\n".join(lines))
         ax.tick_params(labelsize=6)
     fig.suptitle("stick figure, x-z plane (x toward the wall) [m]", fontsize=9)
     _save(fig, out)
@@ -304,6 +423,7 @@ def make_all(tr: Trial, theta_th: float | None, outdir: Path, with_gif: bool = T
     jobs = [("pitch", fdir / "pitch.png", lambda p: pitch(tr, theta_th, p)),
             ("ellipses", fdir / "ellipses.png", lambda p: ellipses(tr, p)),
             ("hand_stiffness", fdir / "hand_stiffness.png", lambda p: hand_stiffness(tr, p)),
+            ("alpha_map", fdir / "alpha_map.png", lambda p: alpha_map(tr, p)),
             ("alpha_dp", fdir / "alpha_dp.png", lambda p: alpha_dp(tr, p)),
             ("filmstrip", fdir / "filmstrip.png", lambda p: filmstrip(tr, p))]
     if with_gif:

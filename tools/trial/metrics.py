@@ -19,7 +19,7 @@ KEYS = ("fell", "fall_time_s", "fall_reason", "theta_th_rad", "max_lean_rad", "t
         "final_torso_pitch_rad", "max_waist_flexion_rad",
         "max_waist_extension_rad", "peak_hand_force_N",
         "peak_hand_wall_force_N", "physics", "optimization", "final_plan", "alpha_range",
-        "rejected_frames", "board_safe_s", "board_power", "decode_errors", "duration_s", "messages",
+        "alpha_in_contact", "contacts_s", "rejected_frames", "board_safe_s", "board_power", "decode_errors", "duration_s", "messages",
         "log_integrity")
 
 
@@ -178,7 +178,82 @@ def final_plan(tr: Trial) -> dict:
     return out
 
 
-def _rotation(q) -> np.ndarray:
+def contacts(tr: Trial) -> dict:
+    """Per arm, every contact as the planner saw it: [touched, left] from its contact and
+    contact_lost events (left None: still on the wall at the end), as summary.json's contacts_s."""
+    out = {}
+    for arm, name in ARMS.items():
+        spans: list[list] = []
+        for e in tr.events:
+            if e.arm != arm:
+                continue
+            if e.kind == "contact":
+                spans.append([e.utime / 1e6, None])
+            elif e.kind == "contact_lost" and spans:
+                spans[-1][1] = e.utime / 1e6
+        out[name] = spans
+    return out
+
+
+def alpha_in_contact(tr: Trial) -> dict:
+    """Per arm, the WB_ALPHA cycles in contact and the fractions of them with alpha at alpha_min,
+    strictly between its bounds, and at 1 (summary.json's alpha_in_contact). alpha_min is the
+    trial's alpha.min (the schema default when the log has no config)."""
+    from .config import SCHEMA
+    lo = float(tr.config["alpha"]["min"]) if tr.config else SCHEMA["alpha"]["min"].default
+    out = {}
+    for arm, name in ARMS.items():
+        a = tr.alpha[arm].alpha[tr.alpha[arm].in_contact]
+        n = len(a)
+        at_min, at_max = int((a <= lo).sum()), int((a >= 1).sum())
+        out[name] = {"cycles": n, "at_min": at_min / n if n else None,
+                     "between": (n - at_min - at_max) / n if n else None,
+                     "at_max": at_max / n if n else None}
+    return out
+
+
+def wall_force_spans(tr: Trial, arm: int) -> list[tuple[float, float]]:
+    """The stretches of state messages with a wall force on the hand (ground truth): (first,
+    last) state time of each."""
+    if not len(tr.t):
+        return []
+    on = np.linalg.norm(tr.hand_wall_force[:, arm], axis=1) > 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
+    return [(float(tr.t[a]), float(tr.t[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+
+
+def contact_truth(tr: Trial) -> dict:
+    """How the planner's contacts match the wall's force on each hand (ground truth, not in
+    summary.json): per planner contact, the force stretch it overlaps, the delay of its start
+    after that stretch's first force and of its end after the stretch's last force (the planner
+    says the hand left the wall); the force stretches no contact overlaps (missed), and the
+    contacts no force stretch overlaps (false)."""
+    out = {}
+    planned = contacts(tr)
+    end = float(tr.t[-1]) if len(tr.t) else 0.0
+    for arm, name in ARMS.items():
+        spans = wall_force_spans(tr, arm)
+        used = set()
+        rows = []
+        for on, off in planned[name]:
+            hi = off if off is not None else end
+            hit = [i for i, (a, b) in enumerate(spans) if a <= hi + 0.02 and b >= on - 0.02]
+            used.update(hit)
+            if not hit:
+                rows.append({"detected_s": on, "lost_s": off, "force_s": None,
+                             "touch_delay_s": None, "loss_delay_s": None})
+                continue
+            a, b = spans[hit[0]][0], spans[hit[-1]][1]
+            rows.append({"detected_s": on, "lost_s": off, "force_s": [a, b],
+                         "touch_delay_s": on - a,
+                         "loss_delay_s": None if off is None else off - b})
+        missed = [list(s) for i, s in enumerate(spans) if i not in used]
+        out[name] = {"contacts": rows, "missed_force_spans_s": missed,
+                     "false_contacts": sum(r["force_s"] is None for r in rows)}
+    return out
+
+
+def rotation(q) -> np.ndarray:
     w, x, y, z = q
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
@@ -205,7 +280,7 @@ def reach(tr: Trial) -> dict:
         sh = f"{'r' if arm == 0 else 'l'}_shoulder"
         if first is not None and plans and sh in names:
             p = plans[-1]
-            rot = _rotation(tr.trunk_quat[first])
+            rot = rotation(tr.trunk_quat[first])
             planned = (tr.points[first, names.index(sh)] + p.hand[0] * rot[:, 0] +
                        p.hand[1] * rot[:, 2])
             d = tr.hand_pos[first, arm] - planned
@@ -275,6 +350,8 @@ def compute(tr: Trial) -> dict:
         "optimization": optimization(tr),
         "final_plan": final_plan(tr),
         "alpha_range": alpha_range,
+        "alpha_in_contact": alpha_in_contact(tr),
+        "contacts_s": contacts(tr),
         "rejected_frames": ({str(i + 1): v for i, v in enumerate(last.board_rejected)}
                             if last else None),
         "board_safe_s": board_safe(tr),
@@ -311,6 +388,7 @@ def details(tr: Trial) -> dict:
             "truncated_at": log.truncated_at, "truncated_missing_bytes": log.truncated_missing,
             "salvaged_events": log.salvaged, "undecodable": dict(log.undecodable),
             "reach": reach(tr),
+            "contact_truth": contact_truth(tr),
             "unknown_channels": dict(log.unknown_channels),
             "seq_not_increasing": dict(log.disorder),
             "seq_discontinuities": {ch: [list(x) for x in ds]

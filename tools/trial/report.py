@@ -15,7 +15,9 @@ FIGURE_TITLES = {
     "pitch": "Pelvis and torso pitch, the lean theta of eq. 1 against theta_th, and the events",
     "ellipses": "Fig. 4: desired (blue) and obtained (green) Cartesian stiffness ellipses",
     "hand_stiffness": "Fig. 6: hand poses coloured by joint stiffness",
-    "alpha_dp": "Fig. 7: alpha against the hand displacement",
+    "alpha_map": "Fig. 7: alpha as a function of the hand displacement dp (eq. 22 over the "
+                 "plane from the plan's K_C and K_Cd), with the trial's samples",
+    "alpha_dp": "alpha against |dp| in contact",
     "filmstrip": "Fig. 8: stick-figure frames of the trial",
     "gif": "Animation",
 }
@@ -26,6 +28,8 @@ def _fmt(v) -> str:
         return "–"
     if isinstance(v, bool):
         return "yes" if v else "no"
+    if isinstance(v, Seconds):
+        return f"{v:.3f}"
     if isinstance(v, float):
         return f"{v:.4g}"
     if isinstance(v, list):
@@ -33,6 +37,21 @@ def _fmt(v) -> str:
     if isinstance(v, dict):
         return ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items())
     return str(v).replace("|", "\\|")
+
+
+class Seconds(float):
+    """A sim time, printed to the millisecond."""
+
+
+def _t(v):
+    """Marks a time (or a list or dict of times) for _fmt: to the millisecond."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return Seconds(v)
+    if isinstance(v, list):
+        return [_t(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _t(x) for k, x in v.items()}
+    return v
 
 
 def _integrity_section(m: dict, d: dict) -> list[str]:
@@ -80,12 +99,16 @@ def _integrity_section(m: dict, d: dict) -> list[str]:
 
 
 def _metrics_section(m: dict, d: dict) -> list[str]:
-    rows = [("fell", m["fell"]), ("fall time [s]", m["fall_time_s"]),
+    rows = [("fell", m["fell"]), ("fall time [s]", _t(m["fall_time_s"])),
             ("fall reason", m["fall_reason"]),
             ("theta_th [rad]", f"{_fmt(m['theta_th_rad'])} (from {d['theta_th_source']})"),
-            ("trigger time [s]", m["trigger_time_s"])]
+            ("trigger time [s]", _t(m["trigger_time_s"]))]
     for name in ARMS.values():
-        rows.append((f"contact time {name} [s]", m["contact_time_s"][name]))
+        rows.append((f"contact time {name} [s]", _t(m["contact_time_s"][name])))
+        spans = m.get("contacts_s", {}).get(name) or []
+        rows.append((f"hand on the wall, {name} (the planner's contacts) [s]",
+                     ", ".join(f"{_fmt(_t(a))}-{_fmt(_t(b)) if b is not None else 'end'}"
+                               for a, b in spans) or None))
     rows += [("max lean theta (eq. 1) [rad]", m["max_lean_rad"]),
              ("max / final pelvis pitch [rad]", [m["max_pelvis_pitch_rad"],
                                                  m["final_pelvis_pitch_rad"]]),
@@ -100,6 +123,12 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
         rows.append((f"plan in force at contact, {name}", m["final_plan"][name]))
     for name in ARMS.values():
         rows.append((f"alpha range in contact, {name}", m["alpha_range"][name]))
+        f = (m.get("alpha_in_contact") or {}).get(name)
+        if f and f["cycles"]:
+            rows.append((f"alpha in contact, {name}: at alpha_min / between / at 1 (of "
+                         f"{f['cycles']} cycles)",
+                         f"{100 * f['at_min']:.0f} % / {100 * f['between']:.0f} % / "
+                         f"{100 * f['at_max']:.0f} %"))
     rows += [("frames rejected by board 1..4", m["rejected_frames"]),
              ("board SAFE after ENABLED, node 1..4 [s]", m["board_safe_s"]),
              ("board power off / on / ENABLED again (fault) [s]",
@@ -133,6 +162,26 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
             out.append(f"| {name} hand at its first force: from the planned point [m], joints "
                        f"from the plan [rad], plans made | {_fmt(r['hand_miss_m'])}, "
                        f"{_fmt(r['joint_miss_rad'])}, {_fmt(r['plans'])} |")
+    ct = d.get("contact_truth") or {}
+    for name in ARMS.values():
+        c = ct.get(name)
+        if not c:
+            continue
+        for k, r in enumerate(c["contacts"], 1):
+            if r["force_s"] is None:
+                out.append(f"| {name} hand, contact {k}: detected {_fmt(_t(r['detected_s']))} s "
+                           f"| **no wall force then** (a false contact) |")
+                continue
+            out.append(f"| {name} hand, contact {k}: wall force {_fmt(_t(r['force_s'][0]))}-"
+                       f"{_fmt(_t(r['force_s'][1]))} s; the planner's {_fmt(_t(r['detected_s']))}-"
+                       f"{_fmt(_t(r['lost_s'])) if r['lost_s'] is not None else 'end'} s | "
+                       f"touch detected {1e3 * r['touch_delay_s']:+.0f} ms, left detected "
+                       + (f"{1e3 * r['loss_delay_s']:+.0f} ms" if r["loss_delay_s"] is not None
+                          else "–") + " after the force |")
+        if c["missed_force_spans_s"]:
+            out.append(f"| {name} hand: wall force the planner did not see as a contact [s] | "
+                       + ", ".join(f"{_fmt(_t(a))}-{_fmt(_t(b))}"
+                                   for a, b in c["missed_force_spans_s"]) + " |")
     sat = ph["drive_saturation"]
     out.append("| drives saturated (fraction of samples) | "
                + (_fmt(sat) if sat else "none") + " |")

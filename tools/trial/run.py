@@ -49,8 +49,29 @@ SUMMARY_KEYS_SIM = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_pel
                     "max_waist_extension_rad", "peak_hand_force_N", "peak_hand_wall_force_N",
                     "physics")
 SUMMARY_KEYS_PLANNER = ("theta_th_rad", "max_lean_rad", "trigger_time_s", "contact_time_s",
-                        "optimization", "final_plan", "alpha_range", "rejected_frames",
-                        "decode_errors")
+                        "optimization", "final_plan", "alpha_range", "alpha_in_contact",
+                        "contacts_s", "rejected_frames", "decode_errors")
+
+
+def _ms(t) -> str:
+    """A sim time to the millisecond ('-' when there is none)."""
+    return "-" if t is None else f"{t:.3f}"
+
+
+def one_line(summary: dict) -> str:
+    """The trial's result in one line: outcome, trigger, contacts, pitch; times in ms."""
+    outcome = ("FELL (" + str(summary["fall_reason"]) + f") at {_ms(summary['fall_time_s'])} s"
+               if summary["fell"] else "did not fall")
+    parts = [outcome, f"trigger {_ms(summary['trigger_time_s'])} s"]
+    for name, spans in (summary.get("contacts_s") or {}).items():
+        if spans:
+            parts.append(f"{name} hand on the wall " + ", ".join(
+                f"{_ms(a)}-{_ms(b) if b is not None else 'end'}" for a, b in spans) + " s")
+        else:
+            parts.append(f"{name} hand never on the wall")
+    parts.append(f"max torso pitch {summary['max_torso_pitch_rad']:.3f} rad, max pelvis pitch "
+                 f"{summary['max_pelvis_pitch_rad']:.3f} rad")
+    return "; ".join(parts)
 
 
 def _say(quiet: bool):
@@ -344,10 +365,7 @@ def main(argv: list[str] | None = None) -> int:
         if not ok:
             say("analysis failed (see above); summary.json is written")
     if rc == 0:
-        outcome = "FELL (" + str(summary["fall_reason"]) + ")" if summary["fell"] else "did not fall"
-        say(f"done: {outcome}; trigger {summary['trigger_time_s']} s, contact "
-            f"{summary['contact_time_s']}, max torso pitch {summary['max_torso_pitch_rad']:.3f} "
-            f"rad, max pelvis pitch {summary['max_pelvis_pitch_rad']:.3f} rad")
+        say("done: " + one_line(summary))
         report = out / "report.md"
         print(report if report.exists() else out / "summary.json")
     return rc

@@ -102,6 +102,9 @@ class ArmAlpha:
     hand: np.ndarray     # (n, 2)
     contact_point: np.ndarray
     k_q: np.ndarray      # (n, 2)
+    episode: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # contacts so far
+    alpha_eq22: np.ndarray = field(default_factory=lambda: np.zeros(0))  # before the bounds
+    reference: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # dp's reference
 
 
 @dataclass
@@ -240,7 +243,10 @@ def build(log: LogRead) -> Trial:
             alpha=np.array([m.alpha for m in ms], float),
             dp=_arr([m.dp for m in ms], (2,)), hand=_arr([m.hand for m in ms], (2,)),
             contact_point=_arr([m.contact_point for m in ms], (2,)),
-            k_q=_arr([m.k_q for m in ms], (2,)))
+            k_q=_arr([m.k_q for m in ms], (2,)),
+            episode=np.array([m.episode for m in ms], int),
+            alpha_eq22=np.array([m.alpha_eq22 for m in ms], float),
+            reference=_arr([m.reference for m in ms], (2,)))
 
     joint_names = max((s.joint_names for s in st), key=len, default=())
     saturated = {}
