@@ -153,6 +153,10 @@ CHECK_BAD = [
      "distance L = 0.3 m"),
     ("[wall]\ndistance_m = 0.1\n[trigger]\nx_star_m = 0.1\n",
      "trigger.x_star_m: wb-sim refuses it: --x-star: x* = 0.1 m must be less than"),
+    # a belief that puts the wall inside the trigger distance: eq. 1 has no threshold
+    ("[wall]\nbelief_offset_m = -0.16\n",
+     "trigger.x_star_m: wb-sim refuses it: --x-star: x* = 0.15 m must be less than the believed "
+     "wall distance L = 0.14 m"),
     ("[stiffness]\nkcd = [[inf, 0.0], [0.0, inf]]\n",
      "stiffness.kcd: [[inf, 0.0], [0.0, inf]] has an entry that is not finite"),
 ]

@@ -135,7 +135,9 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
       offset_ += cp_.refine_gain * (d - offset_);
     }
     bool change;
-    if (contact_) change = (force && fn_ < cp_.release_force) || dl < -cp_.release_tol;
+    // the force, where it decides, is the better sensor: the learned line drifts with the
+    // odometry (3.5 mm measured over a long contact) and carries the contact's depth
+    if (contact_) change = force ? fn_ < cp_.release_force : dl < -cp_.release_tol;
     else if (force) change = fn_ > cp_.touch_force && dl > -cp_.release_tol;
     else change = away_ && dl > -cp_.touch_tol;  // an impact, or no force at this posture
     if (!change) {

@@ -375,8 +375,12 @@ void check_planner_config(const PlannerNodeConfig& given) {
                                 " must be > 0 (eq. 1)");
   if (!(a.x_star < a.wall_distance))
     throw std::invalid_argument("--x-star: x* = " + number_text(a.x_star) +
-                                " m must be less than the (believed) wall distance L = " +
-                                number_text(a.wall_distance) + " m (eq. 1: theta_th = "
+                                " m must be less than the " +
+                                (given.wall_belief_offset != 0 ? "believed " : "") +
+                                "wall distance L = " +
+                                // to the nanometre: 0.3 - 0.16 is 0.13999999999999999 in binary
+                                number_text(std::round(a.wall_distance * 1e9) / 1e9) +
+                                " m (eq. 1: theta_th = "
                                 "atan((L - x*) / h))");
   if (!(a.debounce_s >= 0))
     throw std::invalid_argument("--debounce: must be >= 0");

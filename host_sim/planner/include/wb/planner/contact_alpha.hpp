@@ -25,10 +25,11 @@
 // The first contact fixes where the wall is: the line through the sphere's front point at that
 // moment, parallel to the estimate (wall_offset: the estimate's error along the normal as the
 // hand found it; 0 when rule (b) found the estimate right). From then on:
-//   loss:   f_n < release_force, or (whatever the force) d < -release_tol on the learned line, on
-//           every new measurement for release_hold_s: the hand has left the wall (the robot was
-//           pushed back, the arm came off). A hand resting on the wall without pushing has left
-//           it too: it carries nothing, and its stiffness goes back to the plan's;
+//   loss:   where the force decides, f_n < release_force; where it does not (an impact, a posture
+//           where it is not observable), d < -release_tol on the learned line; on every new
+//           measurement for release_hold_s: the hand has left the wall (the robot was pushed
+//           back, the arm came off). A hand resting on the wall without pushing has left it too:
+//           it carries nothing, and its stiffness goes back to the plan's;
 //   again:  where the force decides, the hand pushes again (f_n > touch_force) within release_tol
 //           of the learned line; where it does not (an impact, or a posture where it is not
 //           observable), d > -touch_tol once the hand has been more than release_tol off the
@@ -105,9 +106,9 @@ struct ContactParams {
     double release_force = 1.0;
     double touch_force = 4.0;
     // While the hand presses on the wall with touch_force .. refine_force (its contact's depth
-    // 0.04 .. 0.3 mm on the simulation's 1e5 N/m contact spring), the learned line moves toward it
+    // 0.04 .. 0.5 mm on the simulation's 1e5 N/m contact spring), the learned line moves toward it
     // by refine_gain of the difference each measurement.
-    double refine_force = 30.0;
+    double refine_force = 50.0;
     double refine_gain = 0.2;
     DpReference dp_from = DpReference::kPlan;
 };
