@@ -71,7 +71,7 @@ USAGE_ERRORS = [
     ("planner-bench", ["--problems", "/nonexistent.jsonl"],
      "--problems: File does not exist: /nonexistent.jsonl"),
     ("sim-bench", ["0x5"], "seconds: '0x5' is not a number"),
-    ("sim-bench", ["5", "40", "euler"], "stepper: euler not in {dantzig,quick}"),
+    ("sim-bench", ["5", "40", "euler"], "stepper: euler not in {dantzig,quick,tree}"),
     ("sim-bench", ["5", "40", "quick", "reduced", "1.5"], "iterations: '1.5' is not an integer"),
     ("planner-solve", ["--rho", "0.3", "--kcd", "1,0,0,1", "--frobnicate", "1"],
      "The following arguments were not expected: 1 --frobnicate"),

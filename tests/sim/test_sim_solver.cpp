@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "check.hpp"
+#include "push_at_half_second.hpp"
 #include "wb/sim/pd_standin.hpp"
 #include "wb/sim/simulator.hpp"
 
@@ -46,14 +47,7 @@ ScenarioConfig eager_bounds() {
 
 Run run(ScenarioConfig c, double push_n, double seconds,
         PushPoint point = PushPoint::BothShoulders, bool through_fall = false) {
-    if (push_n > 0) {
-        PushConfig p;
-        p.start = 0.5;
-        p.duration = 0.2;
-        p.magnitude = push_n;
-        p.point = point;
-        c.pushes.push_back(p);
-    }
+    add_push_at_half_second(c, push_n, point);
     Simulator sim(c);
     PdStandIn arms(c.sea, 20.0, 1.0, c.step);
     std::array<int, kNumNodes> nj{};

@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
         ->check(wb::trial::number_in(0, 1e4));
     CLI::Option* one_run =
         app.add_option("stepper", stepper, "one run with this ODE stepper")
-            ->check(CLI::IsMember({"dantzig", "quick"}));
+            ->check(CLI::IsMember({"dantzig", "quick", "tree"}));
     app.add_option("model", model, "full: every joint live (the 23-joint model)")
         ->check(CLI::IsMember({"reduced", "full"}))
         ->capture_default_str();
@@ -120,7 +120,9 @@ int main(int argc, char** argv) {
     c.pushes.push_back(p);
 
     if (one_run->count()) {  // one run of the configuration given
-        c.solver.stepper = stepper == "quick" ? Stepper::Quick : Stepper::Dantzig;
+        c.solver.stepper = stepper == "quick"  ? Stepper::Quick
+                           : stepper == "tree" ? Stepper::Tree
+                                               : Stepper::Dantzig;
         if (model == "full") c.solver.rigid_joints.clear();
         c.solver.lazy_drive_bounds = bounds != "eager";
         print("given", c, run(c));

@@ -16,7 +16,9 @@ const char* to_string(PushPoint p) {
     return "?";
 }
 
-const char* to_string(Stepper s) { return s == Stepper::Dantzig ? "dantzig" : "quick"; }
+const char* to_string(Stepper s) {
+    return s == Stepper::Tree ? "tree" : s == Stepper::Dantzig ? "dantzig" : "quick";
+}
 
 namespace {
 

@@ -121,7 +121,7 @@ void ContactModel::collide() {
                 r.t1 = (up - up.dot(r.n) * r.n).normalized();
                 r.t2 = r.n.cross(r.t1);
                 r.bound = r.prev_bound = -1;
-                create_joint(used_);
+                if (ode_joints_) create_joint(used_);
                 ++used_;
             }
         }
@@ -147,6 +147,13 @@ void ContactModel::create_joint(size_t i) {
     // Body 1 is the robot's (geom order of dCollide): feedback f1 is on the robot.
     dJointAttach(j, r.body, nullptr);
     dJointSetFeedback(j, &feedback_[i]);
+}
+
+ContactModel::PointRow ContactModel::point_row(size_t i) const {
+    const Record& r = records_[i];
+    const dSurfaceParameters& s = r.surface == Surface::Floor ? floor_surface_ : wall_surface_;
+    const Eigen::Vector3d pos(r.geom.pos[0], r.geom.pos[1], r.geom.pos[2]);
+    return {r.body, pos, r.n, r.t1, r.t2, r.geom.depth, r.mu, r.bound, s.soft_erp, s.soft_cfm};
 }
 
 ContactModel::PointForce ContactModel::point_force(size_t i) const {
@@ -201,10 +208,10 @@ void ContactModel::use_solved_normals() {
         r.prev_g = g;
         bound[i] = std::max(next, 0.0);
     }
-    dJointGroupEmpty(group_);
+    if (ode_joints_) dJointGroupEmpty(group_);
     for (size_t i = 0; i < used_; ++i) {
         records_[i].bound = bound[i];
-        create_joint(i);
+        if (ode_joints_) create_joint(i);
     }
     ++redos_;
 }

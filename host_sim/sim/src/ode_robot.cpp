@@ -107,6 +107,7 @@ OdeRobot::OdeRobot(dWorldID world, const RobotModel& model, const std::vector<do
     }
     // 4. Hinges (limits as soft stops) and drive AMotors, for the live joints.
     drive_feedback_.resize(js.size());
+    frames_.resize(js.size());
     const ErpCfm stop = erp_cfm(servo.stop_stiffness, servo.stop_damping, step);
     for (size_t k = 0; k < js.size(); ++k) {
         const Joint& j = js[k];
@@ -121,6 +122,31 @@ OdeRobot::OdeRobot(dWorldID world, const RobotModel& model, const std::vector<do
         dJointAttach(h, body(j.child), body(j.parent));
         dJointSetHingeAnchor(h, p.x(), p.y(), p.z());
         dJointSetHingeAxis(h, a.x(), a.y(), a.z());
+        {
+            // As ODE stores them: anchor_i = R_i^T (p - x_i), axis_i = R_i^T a/|a| (setAxes
+            // normalises first), the user AMotor's axis normalize(R_1^T a) (setAxisValue).
+            JointFrames& f = frames_[k];
+            f.child = group_[j.child];
+            f.parent = group_[j.parent];
+            auto rot = [](dBodyID b) {
+                const dReal* r = dBodyGetRotation(b);
+                Eigen::Matrix3d m;
+                m << r[0], r[1], r[2], r[4], r[5], r[6], r[8], r[9], r[10];
+                return m;
+            };
+            auto pos = [](dBodyID b) {
+                const dReal* x = dBodyGetPosition(b);
+                return Eigen::Vector3d(x[0], x[1], x[2]);
+            };
+            const dBodyID b1 = bodies_[f.child], b2 = bodies_[f.parent];
+            const Eigen::Matrix3d r1 = rot(b1), r2 = rot(b2);
+            const Eigen::Vector3d an = a.normalized();
+            f.anchor1 = r1.transpose() * (p - pos(b1));
+            f.anchor2 = r2.transpose() * (p - pos(b2));
+            f.axis1 = r1.transpose() * an;
+            f.axis2 = r2.transpose() * an;
+            f.drive_axis1 = (r1.transpose() * a).normalized();
+        }
         // ODE requires stops within [-pi, pi]; the shoulder pitch's -3.40 is cut to -pi.
         if (j.upper > j.lower) {
             dJointSetHingeParam(h, dParamLoStop, std::max(j.lower, -M_PI));

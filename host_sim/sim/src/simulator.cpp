@@ -10,6 +10,7 @@
 #include "wb/sim/push.hpp"
 #include "wb/sim/robot_shapes.hpp"
 #include "wb/sim/sea.hpp"
+#include "wb/sim/tree_step.hpp"
 #include "wb/sim/urdf_model.hpp"
 
 #ifndef WB_SIM_DEFAULT_MODEL
@@ -103,11 +104,18 @@ struct Simulator::Impl {
     };
     std::vector<Bound> lazy;
     uint64_t bound_redos = 0;
+    uint64_t lcp_solves = 0;        // dWorldStep calls or TreeStep solves
+    std::unique_ptr<TreeStep> tree;  // Stepper::Tree
 
     bool lazy_bounds() const {
-        return cfg.solver.lazy_drive_bounds && cfg.solver.stepper == Stepper::Dantzig;
+        return cfg.solver.lazy_drive_bounds && cfg.solver.stepper != Stepper::Quick;
     }
+    // TreeStep takes the step unless a test hook added a fixed joint (block_node, fixed_base):
+    // then dWorldStep does (tree_step.hpp).
+    bool use_tree() const { return tree && !robot->has_blocks(); }
     void world_step();
+    void tree_step();
+    bool drives_beyond() const;
 
     double t() const { return static_cast<double>(n) * cfg.step; }
     ImuReading imu() const;
@@ -171,15 +179,8 @@ void Simulator::Impl::world_step() {
     bool bounded = lazy.empty();
     for (int solve = 1;; ++solve) {
         dWorldStep(world, cfg.step);
-        bool beyond = false;
-        if (!bounded) {
-            for (const Bound& b : lazy) {
-                // drive_torque() projects on the hinge axis at the end of the step, the row acted
-                // along the axis at its start: a relative difference of order (rotation per
-                // step)^2, so "at the bound" is taken 1e-6 early and such a step is redone.
-                beyond = beyond || std::fabs(robot->drive_torque(b.joint)) > b.fmax * (1 - 1e-6);
-            }
-        }
+        ++lcp_solves;
+        const bool beyond = !bounded && drives_beyond();
         const bool friction_ok = contacts->friction_converged();
         if ((!beyond && friction_ok) || solve == kMaxSolves) break;  // a violation left is
                                                                      // counted in forces()
@@ -191,6 +192,42 @@ void Simulator::Impl::world_step() {
         }
         if (!friction_ok) contacts->use_solved_normals();
     }
+}
+
+bool Simulator::Impl::drives_beyond() const {
+    bool beyond = false;
+    for (const Bound& b : lazy) {
+        // drive_torque() projects on the hinge axis at the end of the step, the row acted
+        // along the axis at its start: a relative difference of order (rotation per
+        // step)^2, so "at the bound" is taken 1e-6 early and such a step is redone.
+        beyond = beyond || std::fabs(robot->drive_torque(b.joint)) > b.fmax * (1 - 1e-6);
+    }
+    return beyond;
+}
+
+void Simulator::Impl::tree_step() {
+    // The same loop as world_step (same checks, same fixed point), but a redo for friction only
+    // re-solves TreeStep's small LCP; a drive beyond its bound re-forms the step with the bounds.
+    constexpr int kMaxSolves = 16;
+    bool bounded = lazy.empty();
+    tree->begin(cfg.step);
+    for (int solve = 1;; ++solve) {
+        tree->solve();
+        ++lcp_solves;
+        const bool beyond = !bounded && drives_beyond();
+        const bool friction_ok = contacts->friction_converged();
+        if ((!beyond && friction_ok) || solve == kMaxSolves) break;
+        if (!friction_ok) contacts->use_solved_normals();
+        if (beyond) {
+            ++bound_redos;
+            for (const Bound& b : lazy) robot->set_drive_bound(b.joint, b.fmax);
+            bounded = true;
+            tree->begin(cfg.step);
+        } else {
+            tree->update_friction_bounds();
+        }
+    }
+    tree->finish();
 }
 
 void Simulator::Impl::apply_pushes() {
@@ -287,10 +324,13 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
         const int k = s.model.joint_index(j);
         if (!s.robot->rigid(k)) s.hold_joints.push_back(k);
     }
+    if (s.cfg.solver.stepper == Stepper::Tree && !s.cfg.fixed_base)
+        s.tree = std::make_unique<TreeStep>(s.world, *s.robot, *s.contacts);
 }
 
 Simulator::~Simulator() {
     if (!p_) return;
+    p_->tree.reset();
     p_->contacts.reset();
     p_->robot.reset();
     if (p_->base_fix) dJointDestroy(p_->base_fix);
@@ -312,8 +352,12 @@ void Simulator::step() {
     s.drive_joints();
     ++s.n;
     s.apply_pushes();   // events and forces stamped with the end-of-step time
+    const bool tree = s.use_tree();
+    s.contacts->set_ode_joints(!tree);
     s.contacts->collide();
-    if (s.cfg.solver.stepper == Stepper::Dantzig)
+    if (tree)
+        s.tree_step();
+    else if (s.cfg.solver.stepper != Stepper::Quick)
         s.world_step();
     else {
         // QuickStep reorders its rows with ODE's one global dRand: seed it from (seed, step) so
@@ -395,6 +439,7 @@ RobotTruth Simulator::truth() const {
 
 double Simulator::time() const { return p_->t(); }
 uint64_t Simulator::bound_redos() const { return p_->bound_redos; }
+uint64_t Simulator::lcp_solves() const { return p_->lcp_solves; }
 uint64_t Simulator::steps() const { return p_->n; }
 const ScenarioConfig& Simulator::config() const { return p_->cfg; }
 const std::vector<std::string>& Simulator::joint_names() const { return p_->names; }

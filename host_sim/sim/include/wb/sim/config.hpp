@@ -130,15 +130,21 @@ struct PostureConfig {
 };
 
 // How ODE integrates (README "Step" and "Performance"). dWorldStep solves the constraint LCP
-// exactly (Dantzig: O(rows^3)); dWorldQuickStep runs a pinned number of projected Gauss-Seidel
+// exactly (Dantzig: O(rows^3)); Tree (the default) solves the same LCP through the robot's
+// tree structure; dWorldQuickStep runs a pinned number of projected Gauss-Seidel
 // (SOR) sweeps, O(rows x iterations), deterministic (the row shuffle is seeded per step). The
-// default is dWorldStep: QuickStep was measured either inaccurate (SOR 1.0: 22 mrad of pitch
+// default is an exact LCP: QuickStep was measured either inaccurate (SOR 1.0: 22 mrad of pitch
 // error on a 46 mrad push response) or jittery (SOR 1.85: joint-speed noise up to 0.8 rad/s
 // at rest) at the 25 sweeps that would make it ~13x real time (README, test sim_solver).
-enum class Stepper { Dantzig, Quick };
+// Tree (TreeStep, tree_step.hpp): dWorldStep's rows and LCP for this robot, solved through the
+// tree's sparsity; measured against dWorldStep the same trajectories to 1e-15 (test sim_tree),
+// in about a fifth of the time (README "Performance"). The default since issue #20 (Dantzig
+// before). Falls back to dWorldStep while a fixed joint exists (fixed_base,
+// Simulator::block_node).
+enum class Stepper { Dantzig, Quick, Tree };
 
 struct SolverConfig {
-    Stepper stepper = Stepper::Dantzig;
+    Stepper stepper = Stepper::Tree;
     int quick_iterations = 25;      // pinned PGS sweeps per step (Quick only)
     double quick_sor = 1.3;         // over-relaxation (ODE's default)
     // dWorldStep only: take each step with the force bounds of the leg/waist drives (URDF

@@ -101,6 +101,22 @@ public:
     // force of the last solve (the fixed point of the friction bounds; see the header).
     void use_solved_normals();
     ContactForces forces() const;   // after dWorldStep: from the feedback storage
+
+    // For TreeStep (tree_step.hpp), which forms the contact rows itself: with ode_joints off,
+    // collide() and use_solved_normals() create no ODE contact joints (the records, bounds and
+    // feedback storage are kept as before; the step writes the feedback).
+    void set_ode_joints(bool on) { ode_joints_ = on; }
+    struct PointRow {
+        dBodyID body;                  // the robot's body (ODE body 1; body 2 is the world)
+        Eigen::Vector3d pos, n, t1, t2;  // contact point, normal into the robot, pyramid axes
+        double depth;                  // penetration [m]
+        double mu;                     // Coulomb coefficient
+        double bound;                  // absolute friction bound, < 0: mu x normal force
+        double erp, cfm;               // the soft normal row's (ContactConfig, implicit_drive)
+    };
+    size_t num_points() const { return used_; }
+    PointRow point_row(size_t i) const;
+    dJointFeedback& point_feedback(size_t i) { return feedback_[i]; }
     const std::vector<Shape>& shapes() const { return shapes_; }
     const WallPlane& wall() const { return wall_; }
 
@@ -135,6 +151,7 @@ private:
     std::vector<dContactGeom> scratch_;     // dCollide output, reused every step
     size_t used_ = 0;
     int redos_ = 0;
+    bool ode_joints_ = true;
 };
 
 }  // namespace wb::sim

@@ -74,6 +74,21 @@ public:
     Eigen::Vector3d joint_axis(int j) const;  // world
     Eigen::Vector3d joint_anchor(int j) const;
 
+    // What ODE keeps of a live joint in its bodies' frames, computed as ODE computes it when the
+    // hinge and the drive are set up (joint.cpp setAnchors/setAxes, amotor.cpp setAxisValue), for
+    // TreeStep, which forms the same rows (tree_step.hpp). Bodies are ODE body indices.
+    struct JointFrames {
+        int child = -1, parent = -1;       // ODE body 1 and body 2 of the hinge and the drive
+        Eigen::Vector3d anchor1, anchor2;  // hinge anchor in body 1 / body 2 coordinates
+        Eigen::Vector3d axis1, axis2;      // hinge axis in body 1 / body 2 coordinates
+        Eigen::Vector3d drive_axis1;       // the AMotor's axis, body 1 relative (rel = 1)
+    };
+    const JointFrames& frames(int j) const { return frames_[j]; }
+    dJointID drive(int j) const { return drives_[j]; }  // nullptr for a rigid joint
+    dBodyID ode_body(int g) const { return bodies_[g]; }
+    dJointFeedback& drive_feedback(int j) { return drive_feedback_[j]; }
+    bool has_blocks() const { return !blocks_.empty(); }  // block() used: fixed joints
+
 private:
     const RobotModel& model_;
     dJointGroupID fixed_group_;
@@ -85,6 +100,7 @@ private:
     std::vector<dJointFeedback> drive_feedback_;  // sized once: ODE keeps the pointers
     std::vector<double> q_, qd_;
     std::vector<dJointID> blocks_;
+    std::vector<JointFrames> frames_;  // per model joint
     struct BodyState {
         dReal pos[3], quat[4], vel[3], avel[3], force[3], torque[3];
     };

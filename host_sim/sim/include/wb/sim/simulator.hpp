@@ -97,6 +97,9 @@ public:
     // Steps taken twice because a leg/waist drive reached its force bound
     // (SolverConfig::lazy_drive_bounds); a diagnostic.
     uint64_t bound_redos() const;
+    // LCP solves so far: dWorldStep calls (Dantzig) or TreeStep solves (Tree), the friction and
+    // drive-bound redos included; a diagnostic (sim-bench reports it per step).
+    uint64_t lcp_solves() const;
 
     // Test hooks: lock a joint (node id) at its current angle; the hand-shoulder geometry.
     void block_node(int node);
