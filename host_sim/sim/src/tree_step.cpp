@@ -37,6 +37,42 @@ Mat3 cross_matrix(const Vec3& a) {  // [a]x: [a]x v = a x v
     return m;
 }
 
+// The inverse of a symmetric definite 6 x 6 pivot (sign +1: positive, -1: negative definite),
+// through the Cholesky factor L of sign * d: d^-1 = sign * L^-T L^-1. Written out because Eigen's
+// LLT of a fixed 6 x 6 runs its generic blocked triangular solver: measured 22 % of a step
+// (1900 instructions a pivot) against under 500 here; the arithmetic is the same.
+Mat6 definite_inverse(const Mat6& d, double sign) {
+    double l[6][6] = {};
+    for (int j = 0; j < 6; ++j) {
+        double s = sign * d(j, j);
+        for (int k = 0; k < j; ++k) s -= l[j][k] * l[j][k];
+        l[j][j] = std::sqrt(s);
+        const double inv = 1 / l[j][j];
+        for (int i = j + 1; i < 6; ++i) {
+            double t = sign * d(i, j);
+            for (int k = 0; k < j; ++k) t -= l[i][k] * l[j][k];
+            l[i][j] = t * inv;
+        }
+    }
+    double m[6][6] = {};  // M = L^-1, lower triangular
+    for (int j = 0; j < 6; ++j) {
+        m[j][j] = 1 / l[j][j];
+        for (int i = j + 1; i < 6; ++i) {
+            double t = 0;
+            for (int k = j; k < i; ++k) t -= l[i][k] * m[k][j];
+            m[i][j] = t / l[i][i];
+        }
+    }
+    Mat6 out;
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j <= i; ++j) {
+            double t = 0;
+            for (int k = i; k < 6; ++k) t += m[k][i] * m[k][j];
+            out(i, j) = out(j, i) = sign * t;
+        }
+    return out;
+}
+
 }  // namespace
 
 int solve_box_lcp(const Eigen::MatrixXd& S, const Eigen::VectorXd& q, const Eigen::VectorXd& lo,
@@ -449,10 +485,7 @@ void TreeStep::Impl::factor() {
         Node& nd = nodes[c];
         // Body pivots stay positive definite, joint pivots negative definite (the KKT matrix
         // is quasi-definite): a Cholesky factor of +-D inverts either.
-        if (c < nb)
-            nd.dinv = nd.d.llt().solve(Mat6::Identity());
-        else
-            nd.dinv = -(-nd.d).llt().solve(Mat6::Identity());
+        nd.dinv = definite_inverse(nd.d, c < nb ? 1.0 : -1.0);
         if (parent[c] >= 0) {
             nd.l.noalias() = nd.hpc * nd.dinv;
             nodes[parent[c]].d.noalias() -= nd.l * nd.hpc.transpose();
@@ -465,6 +498,20 @@ void TreeStep::Impl::solve_h(int cols, bool paths_only) {
     // paths_only, the right-hand side is nonzero only at bounded rows' bodies and only their
     // solution is read: the nodes off their paths to the root are skipped.
     const std::vector<int>& order = paths_only ? path_post : post;
+    if (cols == 1) {  // the same with fixed-size vectors (most solves: y0 and the final one)
+        for (int c : order)
+            if (parent[c] >= 0)
+                x.block<6, 1>(6 * parent[c], 0).noalias() -= nodes[c].l * x.block<6, 1>(6 * c, 0);
+        for (int c : order) {
+            const Vec6 z = nodes[c].dinv * x.block<6, 1>(6 * c, 0);
+            x.block<6, 1>(6 * c, 0) = z;
+        }
+        for (auto it = order.rbegin(); it != order.rend(); ++it)
+            if (parent[*it] >= 0)
+                x.block<6, 1>(6 * *it, 0).noalias() -=
+                    nodes[*it].l.transpose() * x.block<6, 1>(6 * parent[*it], 0);
+        return;
+    }
     for (int c : order) {
         const int p = parent[c];
         if (p < 0) continue;
@@ -495,7 +542,9 @@ void TreeStep::Impl::lcp() {
             }
     const int nbc = static_cast<int>(cbodies.size());
     // The unbounded rows' right-hand side alone (y0: their velocity change at the C bodies).
-    x.setZero(total, std::max(6 * nbc, 1));
+    const int cols = std::max(6 * nbc, 1);
+    if (x.rows() != total || x.cols() != cols) x.resize(total, cols);
+    for (int n : post) x.block<6, 1>(6 * n, 0).setZero();
     for (size_t k = 0; k < joints.size(); ++k) {
         const JointRows& jr = erows[k];
         for (int i = 0; i < jr.m; ++i) x(6 * (nb + static_cast<int>(k)) + i, 0) = -jr.rows[i].rhs;
@@ -510,7 +559,7 @@ void TreeStep::Impl::lcp() {
     path_post.clear();
     for (int n : post)
         if (nodes[n].on_path) path_post.push_back(n);
-    x.setZero();
+    for (int n : path_post) x.middleRows<6>(6 * n).leftCols(6 * nbc).setZero();
     for (int c = 0; c < nbc; ++c) x.block<6, 6>(6 * cbodies[c], 6 * c).setIdentity();
     if (nbc > 0) solve_h(6 * nbc, true);
     gc.resize(6 * nbc, 6 * nbc);
@@ -597,7 +646,7 @@ void TreeStep::solve() {
         run();
     }
     // The unbounded rows' forces with these: H z = [-J_C^T lambda_C; -r_E].
-    s.x.col(0).setZero();
+    for (int n : s.post) s.x.block<6, 1>(6 * n, 0).setZero();
     for (int i = 0; i < nc; ++i) {
         const Impl::Row& r = s.crows[i];
         s.x.block<6, 1>(6 * r.b1, 0) -= r.j1 * s.lam[i];
