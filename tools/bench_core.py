@@ -60,13 +60,29 @@ def callgrind_total(exe, case, steps):
     sys.exit(f"bench: no total in callgrind output for {exe} {case}")
 
 
+def cut_trial(cfg: dict, seconds: float) -> dict:
+    """The trial cut to `seconds`: every push that does not end by then is dropped, and so is a
+    fault timed after it (wb-sim refuses both), whatever pushes and faults the scenario has."""
+    cfg = dict(cfg)
+    cfg["trial"] = dict(cfg["trial"], duration_s=seconds)
+    cfg["push"] = [p for p in cfg["push"] if p["start_s"] + p["duration_s"] <= seconds]
+    faults = dict(cfg["faults"])
+    for key in ("planner_kill_s", "plant_stall_s", "board_restart_s"):
+        if faults[key] >= seconds:
+            faults[key] = -1.0
+    if faults["board_kill_s"] >= seconds:
+        faults["board_kill_s"], faults["board_kill_node"], faults["board_restart_s"] = -1.0, 0, -1.0
+    cfg["faults"] = faults
+    return cfg
+
+
 def bench_pil(args) -> list[dict]:
     """Instructions per control tick of the PIL boards in a trial, and the trial's speed."""
     os.environ["WB_BIN"] = os.path.join(os.path.abspath(args.host_build), "bin")
     os.environ["WB_FW_BUILD"] = os.path.abspath(args.fw_build)
     from tools.trial import config, pil, runner
-    cfg = config.load(str(Path(__file__).resolve().parent / "scenarios" / "paper.toml"))
-    cfg["trial"]["duration_s"] = args.pil_seconds
+    cfg = cut_trial(config.load(str(Path(__file__).resolve().parent / "scenarios" / "paper.toml")),
+                    args.pil_seconds)
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         def run(name, fn):

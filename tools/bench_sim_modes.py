@@ -25,13 +25,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from tools.bench_core import cut_trial  # noqa: E402
 from tools.trial import config as trial_config  # noqa: E402
 from tools.trial import runner  # noqa: E402
 
 
 def wb_sim_args(duration: float) -> list[str]:
-    cfg = trial_config.load(ROOT / "tools" / "scenarios" / "paper.toml")
-    cfg["trial"]["duration_s"] = duration
+    cfg = cut_trial(trial_config.load(ROOT / "tools" / "scenarios" / "paper.toml"), duration)
     cfg["trial"]["stop_after_fall_s"] = -1.0
     return runner.sim_args(cfg) + runner.planner_args(cfg) + ["--planner", "internal"]
 

@@ -48,3 +48,11 @@ endforeach()
 target_link_libraries(test_sim_lcm wb_lcmtypes_c)
 target_compile_definitions(test_sim_model PRIVATE
   WB_SIM_TEST_MODEL="${WB_ROOT}/host_sim/models/coman/coman_2013-11-07_63aa576.urdf")
+
+# Every `make bench` script at its smallest size, in a Release tree of its own (the bench
+# programs are measured without sanitizers): it runs and its numbers are finite; no timing.
+add_test(NAME bench_smoke
+         COMMAND ${WB_PYTHON} -m pytest -q ${WB_SIM_TESTS}/test_bench_scripts.py)
+set_tests_properties(bench_smoke PROPERTIES
+  ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_FW_BUILD=${WB_FW_BUILD};BENCH_BUILD=${CMAKE_BINARY_DIR}/bench-smoke"
+  TIMEOUT 2400 LABELS bench)

@@ -1,12 +1,14 @@
 // sim_bench.cpp - simulated seconds per wall-clock second of a standing + push trial, no
 // boards (arm torques from the in-process PD stand-in), printed as JSON.
-//   sim-bench [seconds=5] [push_N=40]
-//       the default configuration against the old one ("before": the same model and stepper
-//       with lazy_drive_bounds off), alternating, 5 rounds each in this one process: one JSON
-//       line per run, then a summary line with the best (fastest) of each and their ratio, and
-//       the medians (the machine is shared and noisy: other load only ever slows a run, so the
-//       best is the steadiest figure; only figures of one run compare).
-//   sim-bench seconds push_N stepper=dantzig|quick [reduced|full] [iterations] [sor] [lazy|eager]
+//   sim-bench [seconds=5] [push_N=40] [--rounds N=5]
+//       the default configuration (TreeStep) against the old one ("before": dWorldStep, the
+//       default until issue #20, same model, lazy drive bounds), alternating, N rounds each in
+//       this one process: one JSON line per run, then a summary line with the best (fastest)
+//       and the median of each (us a step, real-time factor, wall and CPU), their ratios, the
+//       LCP solves a step, and the end-state difference of the two (the machine is shared and
+//       noisy: other load only ever slows a run, so the best is the steadiest figure; only
+//       figures of one run compare).
+//   sim-bench seconds push_N stepper=tree|dantzig|quick [reduced|full] [iterations] [sor] [lazy|eager]
 //       one run of the given configuration. "full": every joint live (no rigid held joints),
 //       the 23-joint model; iterations, sor: QuickStep's; lazy|eager: lazy_drive_bounds.
 #include <algorithm>
@@ -27,7 +29,7 @@ namespace {
 
 struct Result {
     double wall = 0, cpu = 0, sim = 0, pelvis_pitch = 0;
-    uint64_t steps = 0, redos = 0;
+    uint64_t steps = 0, redos = 0, solves = 0;
     Eigen::Vector3d com = Eigen::Vector3d::Zero();
     bool fallen = false;
 };
@@ -54,6 +56,7 @@ Result run(const ScenarioConfig& c) {
     r.sim = sim.time();
     r.steps = sim.steps();
     r.redos = sim.bound_redos();
+    r.solves = sim.lcp_solves();
     const RobotTruth t = sim.truth();
     r.pelvis_pitch = t.pelvis_pitch;
     r.com = t.com;
@@ -66,12 +69,15 @@ void print(const char* name, const ScenarioConfig& c, const Result& r) {
                 "\"realtime_factor\": %.3f, \"us_per_step\": %.1f, \"cpu_seconds\": %.4f, "
                 "\"realtime_factor_cpu\": %.3f, \"steps\": %llu, \"stepper\": \"%s\", "
                 "\"quick_iterations\": %d, \"rigid_joints\": %zu, \"lazy_drive_bounds\": %s, "
-                "\"bound_redos\": %llu, \"fallen\": %s, \"final_pelvis_pitch\": %.9f}\n",
+                "\"bound_redos\": %llu, \"lcp_solves_per_step\": %.3f, \"fallen\": %s, "
+                "\"final_pelvis_pitch\": %.9f}\n",
                 name, r.sim, r.wall, r.sim / r.wall, 1e6 * r.wall / static_cast<double>(r.steps),
                 r.cpu, r.sim / r.cpu, static_cast<unsigned long long>(r.steps),
                 to_string(c.solver.stepper), c.solver.quick_iterations,
                 c.solver.rigid_joints.size(), c.solver.lazy_drive_bounds ? "true" : "false",
-                static_cast<unsigned long long>(r.redos), r.fallen ? "true" : "false",
+                static_cast<unsigned long long>(r.redos),
+                static_cast<double>(r.solves) / static_cast<double>(r.steps),
+                r.fallen ? "true" : "false",
                 r.pelvis_pitch);
 }
 
@@ -116,6 +122,9 @@ int main(int argc, char** argv) {
     app.add_option("bounds", bounds, "lazy_drive_bounds on (lazy) or off (eager)")
         ->check(CLI::IsMember({"lazy", "eager"}))
         ->capture_default_str();
+    int rounds = 5;
+    wb::trial::add_integer(app, "--rounds", &rounds, 1, 1000,
+                           "rounds of the default against the old setting (without STEPPER)");
     wb::trial::parse_or_exit(app, argc, argv);
     c.pushes.push_back(p);
 
@@ -131,8 +140,7 @@ int main(int argc, char** argv) {
 
     // The default against the old setting, interleaved so that both see the same load.
     ScenarioConfig old = c;
-    old.solver.lazy_drive_bounds = false;
-    const int rounds = 5;
+    old.solver.stepper = Stepper::Dantzig;
     std::vector<double> wall_new, wall_old, cpu_new, cpu_old;
     Result last_new, last_old;
     for (int i = 0; i < rounds; ++i) {
@@ -145,7 +153,7 @@ int main(int argc, char** argv) {
         wall_new.push_back(last_new.wall);
         cpu_new.push_back(last_new.cpu);
     }
-    const double s = last_new.sim;
+    const double s = last_new.sim, steps = static_cast<double>(last_new.steps);
     auto best = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
     const double rt_new = s / best(wall_new), rt_old = s / best(wall_old);
     const double rtc_new = s / best(cpu_new), rtc_old = s / best(cpu_old);
@@ -153,14 +161,21 @@ int main(int argc, char** argv) {
     // Same physics: the two end states (same trial) side by side.
     const double dpitch = std::fabs(last_new.pelvis_pitch - last_old.pelvis_pitch);
     const double dcom = (last_new.com - last_old.com).norm();
-    std::printf("{\"summary\": \"sim seconds per wall second, best of %d\", \"trial_seconds\": "
-                "%.3f, \"push_N\": %.1f, \"default_realtime_factor\": %.3f, "
-                "\"old_realtime_factor\": %.3f, \"ratio\": %.3f, "
+    std::printf("{\"summary\": \"default (%s) against old (%s), best and median of %d\", "
+                "\"trial_seconds\": %.3f, \"push_N\": %.1f, "
+                "\"default_us_per_step\": %.1f, \"old_us_per_step\": %.1f, "
+                "\"default_us_per_step_median\": %.1f, \"old_us_per_step_median\": %.1f, "
+                "\"default_realtime_factor\": %.3f, \"old_realtime_factor\": %.3f, \"ratio\": %.3f, "
                 "\"default_realtime_factor_cpu\": %.3f, \"old_realtime_factor_cpu\": %.3f, "
                 "\"ratio_cpu\": %.3f, \"default_realtime_factor_median\": %.3f, "
                 "\"old_realtime_factor_median\": %.3f, \"ratio_median\": %.3f, "
+                "\"default_lcp_solves_per_step\": %.3f, \"old_lcp_solves_per_step\": %.3f, "
                 "\"end_state_diff_pitch_rad\": %.3g, \"end_state_diff_com_m\": %.3g}\n",
-                rounds, s, p.magnitude, rt_new, rt_old, rt_new / rt_old, rtc_new, rtc_old,
-                rtc_new / rtc_old, rtm_new, rtm_old, rtm_new / rtm_old, dpitch, dcom);
+                to_string(c.solver.stepper), to_string(old.solver.stepper), rounds, s,
+                p.magnitude, 1e6 * best(wall_new) / steps, 1e6 * best(wall_old) / steps,
+                1e6 * median(wall_new) / steps, 1e6 * median(wall_old) / steps, rt_new, rt_old,
+                rt_new / rt_old, rtc_new, rtc_old, rtc_new / rtc_old, rtm_new, rtm_old,
+                rtm_new / rtm_old, static_cast<double>(last_new.solves) / steps,
+                static_cast<double>(last_old.solves) / steps, dpitch, dcom);
     return 0;
 }
