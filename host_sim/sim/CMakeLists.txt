@@ -45,6 +45,9 @@ foreach(t model freefall sea stand push solver tree lcm)
   add_test(NAME sim_${t} COMMAND test_sim_${t})
   set_tests_properties(sim_${t} PROPERTIES TIMEOUT 300 LABELS sim)
 endforeach()
+# sim_tree steps dWorldStep beside TreeStep for 6300 steps: 100 s of CPU under ASan, measured
+# 415 s of wall time on the loaded 2-core machine.
+set_tests_properties(sim_tree PROPERTIES TIMEOUT 1200)
 target_link_libraries(test_sim_lcm wb_lcmtypes_c)
 target_compile_definitions(test_sim_model PRIVATE
   WB_SIM_TEST_MODEL="${WB_ROOT}/host_sim/models/coman/coman_2013-11-07_63aa576.urdf")
