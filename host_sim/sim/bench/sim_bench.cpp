@@ -177,5 +177,25 @@ int main(int argc, char** argv) {
                 rt_new / rt_old, rtc_new, rtc_old, rtc_new / rtc_old, rtm_new, rtm_old,
                 rtm_new / rtm_old, static_cast<double>(last_new.solves) / steps,
                 static_cast<double>(last_old.solves) / steps, dpitch, dcom);
+    // The same as a table, as make bench prints the planner's and the firmware's figures.
+    std::printf("\nsimulation speed: %.3g s trial, %.0f N push, best (median) of %d runs each, "
+                "one process\n", s, p.magnitude, rounds);
+    std::printf("%-16s %20s %20s %14s %16s\n", "setting", "us a step", "x real time",
+                "x real (CPU)", "LCP solves/step");
+    auto row = [&](const char* name, const std::vector<double>& wall, const std::vector<double>& cpu,
+                   const Result& r) {
+        char us[32], rt[32];
+        std::snprintf(us, sizeof us, "%.1f (%.1f)", 1e6 * best(wall) / steps,
+                      1e6 * median(wall) / steps);
+        std::snprintf(rt, sizeof rt, "%.2f (%.2f)", s / best(wall), s / median(wall));
+        std::printf("%-16s %20s %20s %14.2f %16.3f\n", name, us, rt, s / best(cpu),
+                    static_cast<double>(r.solves) / steps);
+    };
+    row((std::string("default (") + to_string(c.solver.stepper) + ")").c_str(), wall_new, cpu_new,
+        last_new);
+    row((std::string("old (") + to_string(old.solver.stepper) + ")").c_str(), wall_old, cpu_old,
+        last_old);
+    std::printf("default / old: %.2fx (median %.2fx, CPU %.2fx); end states differ by %.2g rad, "
+                "%.2g m\n", rt_new / rt_old, rtm_new / rtm_old, rtc_new / rtc_old, dpitch, dcom);
     return 0;
 }
