@@ -31,10 +31,12 @@ target_include_directories(wb_sim PUBLIC include)
 # TreeStep is small fixed-size Eigen arithmetic: at -O0 under ASan (the Debug test build) it ran
 # 15x slower than ODE's prebuilt, optimized and unsanitized dWorldStep (sim-bench in that build:
 # 0.07x against 1.09x real time), which slowed every trial test of make test (a sweep test timed
-# out). Like ODE it is compiled optimized and without the sanitizers in every build type: 1.74x
-# against 1.06x there (-O2 with the sanitizers: 0.73x). Its sanitizer run: sim_tree passed
+# out). Like ODE it is compiled optimized (-O2 in Debug, the build type's own otherwise) and
+# without the sanitizers in every build type: 1.64-1.74x against 1.06x there (-O2 with the
+# sanitizers: 0.73x). Its sanitizer run: sim_tree passed
 # under ASan and UBSan at -O0 (2026-12-22, by hand: configure with this line removed).
-set_source_files_properties(src/tree_step.cpp PROPERTIES COMPILE_OPTIONS "-O2;-fno-sanitize=all")
+set_source_files_properties(src/tree_step.cpp PROPERTIES
+  COMPILE_OPTIONS "$<$<CONFIG:Debug>:-O2>;-fno-sanitize=all")
 target_link_libraries(wb_sim PUBLIC Eigen3::Eigen PkgConfig::ODE PkgConfig::URDFDOM wb_lcmtypes_cpp)
 target_compile_definitions(wb_sim PRIVATE
   WB_SIM_DEFAULT_MODEL="${WB_ROOT}/host_sim/models/coman/coman_2013-11-07_63aa576.urdf")
