@@ -184,11 +184,15 @@ def _frame_at(mm: mmap.mmap | bytes, s: int, size: int) -> tuple[str, int] | Non
 
 def read_log(path: str | os.PathLike,
              transform: dict[str, Callable[[Any], Any]] | None = None,
-             progress: Callable[[str], None] | None = None) -> LogRead:
+             progress: Callable[[str], None] | None = None,
+             on_event: Callable[[str, int, bytes, Any], None] | None = None) -> LogRead:
     """Reads every event of an lcm-logger file, decodes the known channels and finds damage.
 
     transform maps a channel to a function applied to each decoded message before it is kept
     (to keep a long trial's 500 Hz state small); the message must have a `seq` field.
+    on_event, when given, is called for every event kept, in file order, with its channel, the
+    logger's timestamp [us], its data and the decoded message (None on an unknown channel): the
+    exporters (tools/trial/export_mcap.py) need every event, unknown channels included.
     """
     p = Path(path)
     if not p.exists():
@@ -217,12 +221,19 @@ def read_log(path: str | os.PathLike,
         return out
     mm = mmap.mmap(fobj.fileno(), 0, access=mmap.ACCESS_READ)
 
+    def stamp(start: int) -> int:
+        """The logger's timestamp of the event at start (-1 when its header is not there)."""
+        ok = start + HEADER_SIZE <= size and mm[start:start + 4] == SYNC
+        return HEADER.unpack_from(mm, start)[2] if ok else -1
+
     def keep(channel: str, data: bytes, start: int, end: int) -> bool:
         """Decodes one framed event; False (and the bytes counted corrupt) when it does not."""
         out.counts[channel] = out.counts.get(channel, 0) + 1
         t = types.get(channel)
         if t is None:
             out.unknown_channels[channel] = out.unknown_channels.get(channel, 0) + 1
+            if on_event:
+                on_event(channel, stamp(start), data, None)
             return True
         try:
             msg = t.decode(data)
@@ -232,6 +243,8 @@ def read_log(path: str | os.PathLike,
             out.regions.append(Region(start, end, f"{channel} event did not decode"))
             return False
         out.seqs[channel].append(int(msg.seq))
+        if on_event:
+            on_event(channel, stamp(start), data, msg)
         f = transform.get(channel)
         out.messages[channel].append(f(msg) if f else msg)
         return True
