@@ -325,17 +325,17 @@ def target_entity(plan, frame, sim_us: float):
                       "frame": "the planner's shoulder frame: shoulder pitch joint, torso axes"}))
 
 
-def ellipse_entity(ell, arm: int, sim_us: float):
+def ellipse_entity(ell, arm: int, sim_us: float, scale: float):
     from foxglove.messages import LinePrimitive, LinePrimitiveLineType, Point3, SceneEntity
 
-    from .urdf_scene import ARMS, COLORS, STIFFNESS_SCALE_M_PER_N_M, TORSO_LINK
+    from .urdf_scene import ARMS, COLORS, TORSO_LINK
 
     lines = [LinePrimitive(type=LinePrimitiveLineType.LineLoop, pose=_pose((0, 0, 0)),
                            thickness=3.0, scale_invariant=True,
                            points=[Point3(x=float(p[0]), y=float(p[1]), z=float(p[2]))
                                    for p in pts], color=_color(COLORS[name]))
              for name, pts in ell.lines.items()]
-    meta = {"scale_m_per_N_per_m": repr(STIFFNESS_SCALE_M_PER_N_M), "alpha": f"{ell.alpha:.4f}",
+    meta = {"scale_m_per_N_per_m": repr(scale), "alpha": f"{ell.alpha:.4f}",
             "k_cd_N_per_m": _mat(ell.k_cd), "alpha_k_c_N_per_m": _mat(ell.k_c),
             "colors": "blue K_Cd (desired), green alpha K_C (obtained)"}
     return SceneEntity(timestamp=_ts(sim_us), frame_id=TORSO_LINK,
@@ -347,36 +347,39 @@ def _mat(k) -> str:
     return "none" if k is None else json.dumps([[round(float(v), 3) for v in r] for r in k])
 
 
-def _level(kind: str, detail: str):
-    from foxglove.messages import LogLevel
-
+def _level(kind: str, detail: str) -> str:
     text = f"{kind} {detail}".lower()
     if kind == "fall":
-        return LogLevel.Error
+        return "ERROR"
     # whole words: "default" (the optimization's method) is no fault
     if kind == "fallback" or re.search(r"\b(safe|fault|missing|unreliable|lost)\b", text):
-        return LogLevel.Warning
-    return LogLevel.Info
+        return "WARN"
+    return "INFO"
+
+
+def event_text(channel: str, m) -> tuple[str | None, str]:
+    """(text, level INFO | WARN | ERROR) of an event-like message (a planner_event_t or a
+    push_event_t; (None, "") for any other), for the viewers' event logs."""
+    if hasattr(m, "kind") and hasattr(m, "detail"):
+        side = {0: "right arm", 1: "left arm"}.get(int(getattr(m, "arm", -1)), "")
+        text = f"{m.kind}{' (' + side + ')' if side else ''}: {m.detail}".rstrip(": ")
+        return text, _level(m.kind, m.detail)
+    if hasattr(m, "started") and hasattr(m, "force"):
+        f = [float(v) for v in m.force]
+        return (f"push {m.index} {'starts' if m.started else 'ends'}: force ({f[0]:.1f}, "
+                f"{f[1]:.1f}, {f[2]:.1f}) N for {m.duration:g} s at {m.point}", "INFO")
+    return None, ""
 
 
 def event_log(e: Event):
-    """A foxglove.Log for an event-like message (a planner_event_t or push_event_t), or None."""
+    """The foxglove.Log of an event-like message, or None."""
     from foxglove.messages import Log, LogLevel
 
-    m = e.msg
-    if hasattr(m, "kind") and hasattr(m, "detail"):
-        arm = int(getattr(m, "arm", -1))
-        side = {0: "right arm", 1: "left arm"}.get(arm, "")
-        text = f"{m.kind}{' (' + side + ')' if side else ''}: {m.detail}".rstrip(": ")
-        return Log(timestamp=_ts(e.sim_us), level=_level(m.kind, m.detail), message=text,
-                   name=e.channel, file="", line=0)
-    if hasattr(m, "started") and hasattr(m, "force"):
-        f = [float(v) for v in m.force]
-        text = (f"push {m.index} {'starts' if m.started else 'ends'}: force "
-                f"({f[0]:.1f}, {f[1]:.1f}, {f[2]:.1f}) N for {m.duration:g} s at {m.point}")
-        return Log(timestamp=_ts(e.sim_us), level=LogLevel.Info, message=text, name=e.channel,
-                   file="", line=0)
-    return None
+    text, level = event_text(e.channel, e.msg)
+    if text is None:
+        return None
+    lv = {"INFO": LogLevel.Info, "WARN": LogLevel.Warning, "ERROR": LogLevel.Error}[level]
+    return Log(timestamp=_ts(e.sim_us), level=lv, message=text, name=e.channel, file="", line=0)
 
 
 def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | None = None,
@@ -410,6 +413,8 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
     wall = urdf_scene.wall_of(cfg, states[0].msg,
                               urdf_scene.wall_present(cfg.config_text) if cfg else True)
     frames = urdf_scene.arm_frames(robot)
+    k_scale = urdf_scene.stiffness_scale([e.msg for e in events
+                                          if e.channel == "WB_PLAN" and e.msg is not None])
     try:
         kin = urdf_scene.kinematics(robot, [e.msg for e in states])
     except KeyError as err:
@@ -510,8 +515,9 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
                         e.sim_us - last_ellipse.get(arm, -1e18) >= 10_000:
                     last_ellipse[arm] = e.sim_us
                     frames[arm].y = wrist_y[arm]
-                    ell = urdf_scene.stiffness_ellipses(plan_of[arm], m, frames[arm])
-                    w.put(scene, e.sim_us, SceneUpdate(entities=[ellipse_entity(ell, arm, e.sim_us)]))
+                    ell = urdf_scene.stiffness_ellipses(plan_of[arm], m, frames[arm], k_scale)
+                    w.put(scene, e.sim_us, SceneUpdate(entities=[
+                        ellipse_entity(ell, arm, e.sim_us, k_scale)]))
             lg = event_log(e) if e.channel != "WB_STATE" else None
             if lg is not None:
                 w.put(logs, e.sim_us, lg)
@@ -540,7 +546,7 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
                 "log_time": "simulation time: utime x 1000 ns, from 0",
                 "first_state_s": repr(t_start / 1e6),
                 "force_scale_m_per_N": repr(urdf_scene.FORCE_SCALE_M_PER_N),
-                "stiffness_scale_m_per_N_per_m": repr(urdf_scene.STIFFNESS_SCALE_M_PER_N_M),
+                "stiffness_scale_m_per_N_per_m": repr(k_scale),
                 "log_integrity": log.message(), "lcm_counts": json.dumps(log.counts)}
         if can is not None:
             meta["can_source"] = str(candump)

@@ -34,7 +34,10 @@ WORLD = "world"
 
 # Drawing scales, stated in every viewer's metadata and in tools/trial/README.md "Viewers".
 FORCE_SCALE_M_PER_N = 0.002       # a contact-force arrow is 2 mm long per newton
-STIFFNESS_SCALE_M_PER_N_M = 1e-5  # an ellipse semi-axis is 1 cm per 1000 N/m of eigenvalue
+# The stiffness ellipses share one scale per trial, as in Fig. 4 (tools/trial/ellipses.py): the
+# largest eigenvalue of any plan's K_Cd or K_C is drawn ELLIPSE_LONGEST_M long (a fixed scale
+# drew a near-straight arm's K_C metres long); the scale is in each viewer's metadata.
+ELLIPSE_LONGEST_M = 0.15
 FORCE_MIN_N = 0.5                 # smaller contact forces are not drawn (no contact)
 
 # RGBA 0..1. Distinct hues so that a screenshot can tell the robot from the scene
@@ -401,12 +404,22 @@ class Ellipses:
     lines: dict = field(default_factory=dict)  # name -> (n, 3) torso-frame points
 
 
-def stiffness_ellipses(plan, alpha_msg, frame: ArmFrame, n: int = 48) -> Ellipses:
+def stiffness_scale(plans) -> float:
+    """[m per N/m] ELLIPSE_LONGEST_M over the largest eigenvalue of the plans' K_Cd and K_C."""
+    from .ellipses import usable
+
+    lam = [float(np.linalg.eigvalsh(k).max()) for p in plans for k in (usable(p.k_cd), usable(p.k_c))
+           if k is not None]
+    lam = [v for v in lam if v > 0]
+    return ELLIPSE_LONGEST_M / max(lam) if lam else 1e-5
+
+
+def stiffness_ellipses(plan, alpha_msg, frame: ArmFrame, scale: float, n: int = 48) -> Ellipses:
     """The ellipses of one arm: K_Cd and K_C of its plan in force (WB_PLAN), K_C scaled by the
     arm's alpha (WB_ALPHA: eq. 24 scales both joints' series stiffness by alpha, so the hand's
     stiffness at the planned posture is alpha K_C), centred at the hand the planner computes
-    from the telemetry (WB_ALPHA.hand, shoulder frame). Semi-axes: STIFFNESS_SCALE_M_PER_N_M
-    times each eigenvalue, along its eigenvector (Fig. 4's convention, tools/trial/ellipses.py)."""
+    from the telemetry (WB_ALPHA.hand, shoulder frame). Semi-axes: `scale` times each eigenvalue
+    (stiffness_scale), along its eigenvector (Fig. 4's convention, tools/trial/ellipses.py)."""
     from .ellipses import ellipse_points, usable
 
     k_cd, k_c = usable(plan.k_cd), usable(plan.k_c)
@@ -416,6 +429,6 @@ def stiffness_ellipses(plan, alpha_msg, frame: ArmFrame, n: int = 48) -> Ellipse
     for name, k in (("k_cd", e.k_cd), ("k_c", e.k_c)):
         if k is None or not np.all(np.linalg.eigvalsh(k) > 0):
             continue
-        xz = ellipse_points(k, centre, STIFFNESS_SCALE_M_PER_N_M, n)
+        xz = ellipse_points(k, centre, scale, n)
         e.lines[name] = np.array([frame.point(p) for p in xz])
     return e
