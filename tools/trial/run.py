@@ -1,7 +1,7 @@
 """Run one wall-push trial from a config file and report it.
 
     python -m tools.trial.run CONFIG [--out DIR] [--transport auto|inproc|vcan|pil] [--force]
-                              [--no-report] [--no-gif] [--quiet]
+                              [--no-report] [--no-gif] [--no-viewers] [--view] [--quiet]
 
 Checks the config completely before anything starts (a bad field stops it with a message naming
 the field and what is allowed; then wb-sim --check, and for vcan wb-planner --check, on the
@@ -15,6 +15,8 @@ and the planner (and lcm-logger over vcan; tools/trial/runner.py) and writes the
     summary.json       the outcome (fell, trigger and contact times, pitch, hand forces, the
                        optimization, alpha range, bus load, rejected frames)
     report.md          figures and metrics from the log (tools/trial/analyze.py), figures/, trial.gif
+    trial.mcap         the log for Foxglove, Lichtblick, PlotJuggler (tools/trial/export_mcap.py)
+    trial.rrd          the 3-D replay and time series for Rerun (tools/trial/export_rerun.py)
     logs/              every component's stderr and its own summary
 
 Transport: `inproc` runs boards and planner inside the simulation process (in-process bus);
@@ -143,7 +145,58 @@ def run_section(s: dict) -> str:
                      "master events, the times in the metrics |")
     for e in s.get("master_events") or []:
         lines.append(f"| CAN master event | {e} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + viewers_section(s.get("viewers"))) + "\n"
+
+
+def viewers_section(v: dict | None) -> list[str]:
+    """The report's "how to open" lines for trial.mcap and trial.rrd (summary.json's
+    `viewers`, written by export_viewers)."""
+    if not v:
+        return []
+    d = v["folder"]
+    out = ["", "## Viewers", "", "| file | open it with |", "|---|---|"]
+    if v.get("rrd"):
+        out.append(f"| `{v['rrd']}` (Rerun: the robot in 3-D, the plots, the events) | "
+                   f"`make view TRIAL={d}` (or `.venv/bin/rerun {d}/{v['rrd']}`) |")
+    if v.get("mcap"):
+        out.append(f"| `{v['mcap']}` (MCAP: every channel, /tf, /scene, /events"
+                   + (", the CAN bus" if v.get("can") else "") + ") | "
+                   f"`foxglove-studio {d}/{v['mcap']}`, `lichtblick {d}/{v['mcap']}`, "
+                   f"`plotjuggler -d {d}/{v['mcap']}` or `.venv/bin/rerun {d}/{v['mcap']}` |")
+    for e in v.get("errors", []):
+        out.append(f"| not written | {e} |")
+    return out
+
+
+def export_viewers(out: Path, say) -> dict:
+    """trial.mcap and trial.rrd from the complete log (and the candump log of a vcan run);
+    a failed export is said and named in the report, the trial's outcome stands."""
+    from . import export_mcap, export_rerun
+
+    log = out / runner.LOG_NAME
+    v: dict = {"folder": str(out), "errors": []}
+    cand = out / runner.CANDUMP_NAME
+    try:
+        r = export_mcap.export(log, out / export_mcap.MCAP_NAME,
+                               cand if cand.is_file() else None, progress=lambda m: None)
+        v["mcap"], v["can"] = export_mcap.MCAP_NAME, cand.is_file()
+        for w in r["warnings"]:
+            say(f"trial.mcap: {w}")
+        if "can_alignment" in r:
+            v["can_alignment"] = r["can_alignment"]
+            say(export_mcap.describe_alignment(r["can_alignment"]))
+        say(f"wrote {out / export_mcap.MCAP_NAME} in {r['seconds']:.1f} s")
+    except Exception as e:  # noqa: BLE001 - said and reported; the trial's results stand
+        v["errors"].append(f"trial.mcap: {e}")
+        say(f"trial.mcap not written: {e} (python -m tools.trial.export_mcap {out} retries)")
+    try:
+        r = export_rerun.export(log, out / export_rerun.RRD_NAME, progress=lambda m: None)
+        v["rrd"] = export_rerun.RRD_NAME
+        say(f"wrote {out / export_rerun.RRD_NAME} in {r['seconds']:.1f} s")
+    except Exception as e:  # noqa: BLE001
+        v["errors"].append(f"trial.rrd: {e}")
+        say(f"trial.rrd not written: {e} (python -m tools.trial.export_rerun {out} retries)")
+    return v
 
 
 def vcan_only_settings(cfg: dict) -> list[str]:
@@ -197,13 +250,15 @@ def positive_seconds(text: str) -> float:
 
 
 def run_vcan_guest(cfg_path: Path, out: Path, say, timeout: float,
-                   inject_kill: str | None = None) -> dict:
+                   inject_kill: str | None = None, view: bool = False) -> dict:
     """The process part inside tools/vcan/vcan-run (native vcan or the QEMU guest)."""
     cmd = [str(ROOT / "tools" / "vcan" / "vcan-run"), "--timeout", str(max(1, math.ceil(timeout))), "--",
            sys.executable, "-m", "tools.trial.run", str(cfg_path), "--out", str(out),
            "--transport", "vcan", "--inside"]
     if inject_kill:
         cmd += ["--inject-kill", inject_kill]
+    if view:  # native vcan only (main refuses --view for the guest)
+        cmd += ["--view"]
     say("starting the vcan environment (tools/vcan/vcan-run; a QEMU guest where the kernel "
         "has no CAN)")
     r = subprocess.run(cmd, cwd=ROOT, stdin=subprocess.DEVNULL)
@@ -229,6 +284,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--force", action="store_true", help="replace an existing trial folder")
     ap.add_argument("--no-report", action="store_true", help="summary.json only, no analysis")
     ap.add_argument("--no-gif", action="store_true", help="report without the GIF animation")
+    ap.add_argument("--no-viewers", action="store_true",
+                    help="no trial.mcap and trial.rrd (they come with the report)")
+    ap.add_argument("--view", action="store_true",
+                    help="stream the trial live to Rerun (native viewer, or the web viewer's URL "
+                         "printed); paces an unpaced trial at real time (sim.max_speed = 1)")
     ap.add_argument("--quiet", action="store_true", help="no progress messages")
     ap.add_argument("--timeout", type=positive_seconds, default=3600.0,
                     help="wall seconds a trial may take (default 3600)")
@@ -250,7 +310,7 @@ def main(argv: list[str] | None = None) -> int:
         stopped: list = []
         try:
             parts = runner.run_inside(cfg, out, "vcan", say, args.timeout, args.inject_kill,
-                                      stopped)
+                                      stopped, args.view)
             result.write_text(json.dumps({"ok": True, "parts": parts, "stopped": stopped}))
             return 0
         except runner.TrialError as e:
@@ -264,6 +324,15 @@ def main(argv: list[str] | None = None) -> int:
     if vcan_only:
         print(f"trial: {vcan_only[0]}", file=sys.stderr)
         return 2
+    if args.view:
+        if transport == "pil" or (transport == "vcan" and not native_vcan()):
+            print(f"trial: --view needs the trial's LCM traffic on this machine: --transport "
+                  f"{transport} runs it {'in QEMU' if transport == 'pil' else 'in the QEMU guest'}"
+                  " (view the recording afterwards: make view TRIAL=<folder>)", file=sys.stderr)
+            return 2
+        if cfg["sim"]["max_speed"] == 0:
+            say("--view: the trial is paced at real time (sim.max_speed = 1) so it can be watched")
+            cfg["sim"]["max_speed"] = 1.0
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     # trial.name is a safe file name (config.NAME_PATTERN): the default folder is in trials/
     out = Path(args.out) if args.out else ROOT / "trials" / f"{cfg['trial']['name']}-{stamp}"
@@ -309,13 +378,13 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 parts = (pil.run_pil(cfg, out, say, args.timeout, stopped) if transport == "pil"
                          else runner.run_inside(cfg, out, "inproc", say, args.timeout,
-                                                args.inject_kill, stopped))
+                                                args.inject_kill, stopped, args.view))
             finally:
                 (out / "logs" / "stopped.json").write_text(json.dumps(stopped))
         else:
             try:
                 parts = run_vcan_guest(out / "config.toml", out, say, args.timeout,
-                                       args.inject_kill)
+                                       args.inject_kill, args.view)
             except KeyboardInterrupt:  # vcan-run stops the guest on the same signal
                 raise runner.TrialInterrupted("interrupted (SIGINT): the vcan run is stopped; "
                                               f"what was logged is in {out}") from None
@@ -330,8 +399,11 @@ def main(argv: list[str] | None = None) -> int:
             # stopped by the user: no minutes of analysis (and GIF) after a Ctrl-C
             say(f"interrupted: not analysed (python -m tools.trial.analyze {out} does it)")
             args.no_report = True
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     log = out / runner.LOG_NAME
+    if not (args.no_report or args.no_viewers) and log.exists() and log.stat().st_size > 0:
+        say("writing trial.mcap and trial.rrd")
+        summary["viewers"] = export_viewers(out, say)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     if not args.no_report and log.exists() and log.stat().st_size > 0:
         import contextlib
         import io

@@ -342,14 +342,15 @@ def wait_log_settled(log: Path | None, quiet_s: float, limit_s: float) -> None:
 
 def run_inside(cfg: dict, out: Path, transport: str, progress=None,
                sim_timeout_s: float = 3600.0, inject_kill: str | None = None,
-               stopped: list | None = None) -> dict:
+               stopped: list | None = None, live_view: bool = False) -> dict:
     """Runs the trial's processes on this machine (for vcan: where vcan0/vcan1 are up) and
     returns the merged component summaries. Raises TrialError naming a failed component.
 
     inject_kill "NAME@S" (fault injection for the tests): SIGKILL the first component whose name
     starts with NAME, S wall seconds after the LCM log first holds 100 kB (a few dozen state
     messages: the trial is under way however slow the machine). `stopped`, when given, receives
-    (name, exit description) of every component once all are stopped."""
+    (name, exit description) of every component once all are stopped. live_view: stream the
+    trial to Rerun as it runs (start_live_view)."""
     progress = progress or (lambda m: None)
     if transport != "inproc" and recv_buf_size() < 2 << 20:
         progress(f"warning: net.core.rmem_max allows only {recv_buf_size() >> 10} KiB of LCM "
@@ -365,7 +366,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
     logs.mkdir(parents=True, exist_ok=True)
     sim_summary = logs / SIM_SUMMARY
     planner_summary = logs / PLANNER_SUMMARY
-    logger = None
+    logger = viewer = None
     interrupted = []
 
     def on_signal(signum, _frame):
@@ -391,6 +392,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
             sup.check_alive()
             planner = sup.start(Component("wb-planner", planner_command(cfg, url, out),
                                           logs / "wb-planner.log", may_finish=True))
+        viewer = start_live_view(url, logs, progress) if live_view else None
         simc = sup.start(Component("wb-sim", sim_command(cfg, transport, url, out),
                                    logs / "wb-sim.log", stdout=logs / "wb-sim.json"))
         progress(f"running ({transport}): {cfg['trial']['duration_s']} s simulated")
@@ -450,6 +452,7 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         for s, h in old.items():
             signal.signal(s, h)
         sup.stop_all(logger, out / LOG_NAME)
+        stop_live_view(viewer)
         if stopped is not None:
             stopped.extend((c.name, c.describe_exit()) for c in sup.components)
     sim_part = json.loads(sim_summary.read_text())
@@ -476,6 +479,43 @@ def run_inside(cfg: dict, out: Path, transport: str, progress=None,
         sim_part["planner_kill"] = {"at_s": cfg["faults"]["planner_kill_s"],
                                     "died": planner_lost}
     return sim_part
+
+
+def start_live_view(url: str, logs: Path, progress) -> subprocess.Popen | None:
+    """`make hil VIEW=1`: the Rerun live stream of this trial (tools/trial/live_rerun.py),
+    subscribed before wb-sim publishes its first message. Not a supervised component: a viewer
+    that fails is said, and the trial runs on."""
+    ready = logs / "rerun-live.ready"
+    # its messages (the viewer's URL) go to the terminal, beside the trial's own
+    p = subprocess.Popen([sys.executable, "-m", "tools.trial.export_rerun", "--live", url,
+                          "--ready-file", str(ready)], cwd=ROOT, stdin=subprocess.DEVNULL,
+                         start_new_session=True)
+    deadline = time.monotonic() + 30
+    while not ready.exists() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if not ready.exists():
+        progress("warning: the Rerun live view did not start (its messages are above); the "
+                 "trial runs without it")
+        stop_live_view(p)
+        return None
+    progress("streaming live to Rerun")
+    return p
+
+
+def stop_live_view(p: subprocess.Popen | None) -> None:
+    """Lets the live stream finish its recording (it stops at the trial's end event; SIGTERM
+    makes it finish too), then makes sure it is gone."""
+    if p is None or p.poll() is not None:
+        return
+    try:
+        p.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.terminate()
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
 
 
 def board_component(cfg: dict, n: int, logs: Path, restart: int = 0) -> Component:
