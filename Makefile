@@ -4,8 +4,11 @@
 #                   PIL board images (QEMU, SLCAN over a UART)
 #   make test       set up, build everything, run every test (ctest)
 #   make hil        the main job: the wall-push trial (SCENARIO=paper; TRANSPORT=auto|inproc|vcan|pil,
-#                   OUT=folder) with its report; prints where the report is. TRANSPORT=pil: the
-#                   four boards as Cortex-M firmware under QEMU (builds the PIL images first)
+#                   OUT=folder) with its report, trial.mcap and trial.rrd; prints where the report
+#                   is. TRANSPORT=pil: the four boards as Cortex-M firmware under QEMU (builds the
+#                   PIL images first). VIEW=1: streams the running trial live to Rerun
+#   make view       a trial in Rerun: TRIAL=trials/<folder> (native viewer with a display, else
+#                   the web viewer, its URL printed)
 #   make sweep      push-survival sweep, arms against stabilizer only (SWEEP_ARGS=...)
 #   make hil-script the scripted HIL session over vcan (boards + scripted master + plant stand-in)
 #   make bench      instructions per control step (QEMU, callgrind); planner optimality and speed;
@@ -36,19 +39,20 @@ SWEEP_ARGS ?=
 LCM_URL ?=
 TRIAL ?=
 SPEED ?=
+VIEW ?=
 REL := $(BUILD)/rel
 # The user's values reach the recipes through the environment ("$$OUT"), never pasted into the
 # command line: a path with a space or a quote stays one argument.
-export SCENARIO TRANSPORT OUT LCM_URL TRIAL SPEED NODE IMAGE BUS
+export SCENARIO TRANSPORT OUT LCM_URL TRIAL SPEED NODE IMAGE BUS VIEW
 TRIAL_ENV := WB_BIN=$(REL)/bin WB_FW_BUILD=$(BUILD)/firmware WB_LCMTYPES_PYTHON=$(REL)/lcmtypes/python MPLBACKEND=Agg
 
 .PHONY: all setup host firmware test bench fuzz hil hil-script sweep trial-build spy replay clean \
-	help flash
+	help flash view
 
 all: host
 
 help:
-	@sed -n '2,20p' Makefile
+	@sed -n '2,25p' Makefile
 
 setup:
 	@bash tools/setup.sh
@@ -61,6 +65,7 @@ firmware: setup
 	@$(MAKE) --no-print-directory -C firmware BUILD=$(BUILD)/firmware all
 
 test: setup
+	@bash tools/setup.sh --tests
 	@$(MAKE) --no-print-directory firmware
 	@$(MAKE) --no-print-directory host
 	ctest --test-dir $(BUILD)/host --output-on-failure -j $(JOBS)
@@ -84,7 +89,12 @@ trial-build: setup
 hil: trial-build
 	@$(if $(filter pil,$(TRANSPORT)),$(MAKE) --no-print-directory firmware)
 	@$(TRIAL_ENV) $(PY) -m tools.trial.run "tools/scenarios/$$SCENARIO.toml" \
-	    $${TRANSPORT:+--transport "$$TRANSPORT"} $${OUT:+--out "$$OUT"}
+	    $${TRANSPORT:+--transport "$$TRANSPORT"} $${OUT:+--out "$$OUT"} \
+	    $(if $(filter 1 yes true,$(VIEW)),--view)
+
+# A trial in Rerun (tools/trial/view.py): its trial.rrd, written from its log when missing.
+view: setup
+	@$(TRIAL_ENV) $(PY) -m tools.trial.view $${TRIAL:+"$$TRIAL"}
 
 sweep: trial-build
 	@$(TRIAL_ENV) $(PY) -m tools.trial.sweep $(SWEEP_ARGS)
