@@ -3,6 +3,9 @@
 # Installs the Debian packages and the project-local Python venv the project needs.
 # Quick when nothing is missing: it asks dpkg which packages are absent and compares a stamp of
 # the Python requirements before touching the network.
+#   tools/setup.sh           what every entry point needs
+#   tools/setup.sh --tests   also what only the tests need (make test): the browser of the Rerun
+#                            web-viewer test (Debian's chromium and chromium-driver, ~90 MB)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="${here}/.venv"
@@ -28,6 +31,14 @@ debs=(
   # python venv
   python3-venv python3-dev
 )
+
+if [[ "${1:-}" == "--tests" ]]; then
+  # kept out of the other entry points' set-up (make hil stays light): only the tests use them
+  debs+=(chromium chromium-driver)
+elif (($#)); then
+  echo "setup: unknown option '$1' (tools/setup.sh [--tests])" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${debs[@]}"; do
