@@ -45,3 +45,21 @@ def lcm_types(tmp_path_factory):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "vcan: runs over SocketCAN vcan (the QEMU guest here)")
+
+
+@pytest.fixture(scope="session")
+def viewer_trial(tmp_path_factory, lcm_types):
+    """The paper trial (tools/scenarios/paper.toml, 4 s), in-process, as `make hil` runs it but
+    without the GIF: its folder holds trial.lcmlog, trial.mcap and trial.rrd. Shared by the
+    viewer tests (test_export_mcap.py, test_rerun.py, test_browser.py: one ctest entry, so it
+    runs once)."""
+    from trial_helpers import BIN, PAPER, run
+
+    if not (BIN / "wb-sim").exists():
+        pytest.skip(f"no {BIN}/wb-sim: build the host side first (make)")
+    out = tmp_path_factory.mktemp("viewers") / "paper"
+    r = run([str(PAPER), "--out", str(out), "--transport", "inproc", "--no-gif"], timeout=1500)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for f in ("trial.lcmlog", "trial.mcap", "trial.rrd", "report.md"):
+        assert (out / f).stat().st_size > 0, f
+    return out

@@ -174,7 +174,8 @@ class Writer:
 
     def put(self, channel, sim_us: float, payload) -> None:
         self.queue.append((_ns(sim_us), len(self.queue), channel, payload))
-        self.counts[channel.topic] = self.counts.get(channel.topic, 0) + 1
+        topic = channel.topic() if callable(channel.topic) else channel.topic  # SDK: a method
+        self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def flush_queue(self) -> None:
         self.queue.sort(key=lambda r: (r[0], r[1]))
