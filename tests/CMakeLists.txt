@@ -10,7 +10,8 @@
 #   fuzz_*       libFuzzer on the board's and the master's frame handlers and the PIL board's
 #                SLCAN input, invariants (short run)
 #   pil_*        processor-in-the-loop: the SLCAN codec, the PIL bridge (pytest_pil: the trials)
-#   pytest_*     Python test suites (firmware image tools, vcan runner, lcm-spy, ...)
+#   pytest_*     Python test suites (firmware image tools, vcan runner, lcm-spy, the trial
+#                viewers: pytest_viewers, ...)
 #   boot_core    the bootloader core (firmware/boot): protocol, refusals, power cuts, bad frames;
 #                qemu_boot_* the same on the target instruction set; pytest_flash over vcan
 
@@ -122,7 +123,10 @@ foreach(suite protocol fwtools vcan trial)
              COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/${suite}
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py
-                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_sweep.py)
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_sweep.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_export_mcap.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_rerun.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_browser.py)
     set_tests_properties(pytest_${suite} PROPERTIES
       ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
       TIMEOUT 1500)
@@ -147,6 +151,17 @@ add_test(NAME pytest_faults
 set_tests_properties(pytest_faults PROPERTIES
   ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
   TIMEOUT 2400)  # measured 800-1010 s on 2 shared cores
+# The trial viewers (tools/trial/export_mcap.py, export_rerun.py, view.py): trial.mcap against
+# the LCM log (and a vcan trial's against its candump log), trial.rrd, its live stream, and
+# Rerun's web viewer in headless Chromium. One entry, so that the paper trial they share
+# (conftest.py viewer_trial) runs once.
+add_test(NAME pytest_viewers
+         COMMAND ${WB_PYTHON} -m pytest -q -s ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_export_mcap.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_rerun.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_browser.py)
+set_tests_properties(pytest_viewers PROPERTIES
+  ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
+  TIMEOUT 1800)
 add_test(NAME pytest_physics
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
 set_tests_properties(pytest_physics PROPERTIES

@@ -399,8 +399,9 @@ def vcan_trial(tmp_path_factory, lcm_types):
         pytest.skip(f"no {BIN}/wb-sim: build the host side first (make)")
     tmp = tmp_path_factory.mktemp("vcan")
     out = tmp / "trial"
-    # 0.4 s: the enable sequence, setpoints, telemetry and heartbeats of all four boards
-    r = run([str(short_paper(tmp, duration=0.4)), "--out", str(out), "--transport", "vcan",
+    # 0.6 s: the enable sequence, setpoints, telemetry and heartbeats of all four boards, the
+    # push starting (the config refuses a push after the end)
+    r = run([str(short_paper(tmp, duration=0.6)), "--out", str(out), "--transport", "vcan",
              "--no-gif"], timeout=1800)
     assert r.returncode == 0, r.stderr[-3000:]
     return out, Mcap(out / "trial.mcap")
@@ -432,9 +433,12 @@ def test_vcan_trial_has_every_candump_frame_and_the_dbcs_signals(vcan_trial):
         if topic.startswith("/can/") and topic != "/can/vcan0":
             got[topic[5:]] = Counter(json.dumps(d, sort_keys=True) for _, d in m.json(topic))
     assert got == want  # cantools' decoding of the same frames, every one
-    # on the sim timeline, in candump order, inside the trial
     times = [by_line[n][0] for n in range(1, len(lines) + 1)]
-    assert times == sorted(times) and 0 <= times[0] and times[-1] <= 0.4e9 + 1
+    # the sim time is a non-decreasing function of candump's clock (whose own stamps step back
+    # by up to a few ms between some frames in the QEMU guest), inside the trial
+    by_wall = [t for _, t in sorted((by_line[n][1]["wall_time_s"], by_line[n][0])
+                                    for n in range(1, len(lines) + 1))]
+    assert by_wall == sorted(by_wall) and 0 <= min(times) and max(times) <= 0.6e9 + 1
 
 
 @pytest.mark.vcan

@@ -56,6 +56,7 @@ def _rgba(name: str) -> list[int]:
 
 
 def blueprint():
+    import rerun as rr
     import rerun.blueprint as rrb
 
     plots = rrb.Vertical(
@@ -68,10 +69,15 @@ def blueprint():
             rrb.Horizontal(
                 rrb.Spatial3DView(
                     origin="/world", name="COMAN and the wall",
-                    # from the robot's right, a little ahead, looking at its chest and the wall
-                    eye_controls=rrb.EyeControls3D(position=[0.9, -1.6, 1.1],
+                    # from behind the robot, to its right: the robot before the wall
+                    eye_controls=rrb.EyeControls3D(position=[-0.9, -1.5, 1.1],
                                                    look_target=[0.15, 0.0, 0.55],
                                                    eye_up=[0.0, 0.0, 1.0]),
+                    # solid shapes: the URDF loader's boxes, cylinders and spheres default to
+                    # wire frames
+                    defaults=[rr.Boxes3D.from_fields(fill_mode="solid"),
+                              rr.Cylinders3D.from_fields(fill_mode="solid"),
+                              rr.Ellipsoids3D.from_fields(fill_mode="solid")],
                     overrides={"/world/COMAN/collision_geometries":
                                rrb.EntityBehavior(visible=False)}),
                 plots, column_shares=[3, 2]),
