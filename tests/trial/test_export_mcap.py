@@ -461,3 +461,75 @@ def test_vcan_trial_can_alignment_and_lcm_channels(vcan_trial):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["viewers"]["mcap"] == "trial.mcap" and summary["viewers"]["can"]
     assert "## Viewers" in (out / "report.md").read_text()
+
+
+def viewer_readable(schema: dict, path: str) -> None:
+    """The rules of the MCAP viewers' JSON Schema reader (Foxglove's and Lichtblick's
+    parseJsonSchema): an object's properties each with one "type" string of boolean, string,
+    number, integer, object or array; an array's items a boolean, string, number, integer or
+    object (no array of arrays); anything else throws there and loses the whole topic."""
+    assert schema.get("type") == "object" and isinstance(schema.get("properties"), dict), path
+    for name, f in schema["properties"].items():
+        where = f"{path}.{name}"
+        assert isinstance(f.get("type"), str), where
+        assert f["type"] in ("boolean", "string", "number", "integer", "object", "array"), where
+        if f["type"] == "object":
+            viewer_readable(f, where)
+        elif f["type"] == "array":
+            it = f["items"]
+            assert isinstance(it.get("type"), str) and it["type"] in (
+                "boolean", "string", "number", "integer", "object"), where
+            if it["type"] == "object":
+                viewer_readable(it, where + "[]")
+
+
+def test_every_schema_is_readable_by_the_mcap_viewers():
+    """Whatever the .lcm files hold (a field added later included), and the DBC's messages."""
+    import cantools
+
+    from tools.trial import can_timeline, export_mcap
+
+    types = lcm_jsonschema.load_types()
+    assert len(types) >= 7
+    for name, st in types.items():
+        viewer_readable(lcm_jsonschema.schema(st, types), name)
+    db = cantools.database.load_file(str(can_timeline.DBC))
+    for m in db.messages:
+        viewer_readable(can_timeline.message_schema(m), m.name)
+    for name, sch in (("raw", export_mcap.RAW_SCHEMA), ("string", export_mcap.STRING_SCHEMA),
+                      ("frame", can_timeline.FRAME_SCHEMA)):
+        viewer_readable(sch, name)
+
+
+def test_the_generator_reads_the_lcm_language(tmp_path):
+    """Multi-dimensional and variable arrays, a struct-typed member, constants and comments,
+    and a clear error naming the file and line."""
+    (tmp_path / "a.lcm").write_text(
+        "// a test type\npackage p;\nstruct a_t {\n  const int32_t N = 2, M = 3;\n"
+        "  int32_t n;  // how many\n  double x[n][3];  /* c */ b_t b;\n  string s[2];\n}\n")
+    (tmp_path / "b.lcm").write_text("package p;\nstruct b_t { boolean f; int8_t k; }\n")
+    types = lcm_jsonschema.load_types(tmp_path)
+    a = types["p.a_t"]
+    assert [(m.name, m.type, m.dims) for m in a.members] == [
+        ("n", "int32_t", []), ("x", "double", ["n", 3]), ("b", "p.b_t", []),
+        ("s", "string", [2])]
+    assert a.constants == {"N": {"type": "int32_t", "value": "2"},
+                           "M": {"type": "int32_t", "value": "3"}}
+    assert a.members[0].description == "how many" and a.description == "a test type"
+    sch = lcm_jsonschema.schema(a, types)
+    viewer_readable(sch, "p.a_t")
+    import jsonschema
+    from types import SimpleNamespace
+
+    msg = SimpleNamespace(n=2, x=[[1.0, 2.0, float("nan")], [4.0, 5.0, 6.0]],
+                          b=SimpleNamespace(f=True, k=-3), s=["u", "v"])
+    enc = lcm_jsonschema.JsonEncoder(types)
+    js = enc.encode(msg, a)
+    assert js == {"n": 2, "x": [{"row": [1.0, 2.0, None]}, {"row": [4.0, 5.0, 6.0]}],
+                  "b": {"f": True, "k": -3}, "s": ["u", "v"]}
+    assert enc.nonfinite == {"p.a_t.x": 1}
+    js["x"][0]["row"][2] = 3.0
+    jsonschema.validate(js, sch)
+    (tmp_path / "c.lcm").write_text("package p;\nstruct c_t {\n  double d[2]\n}\n")
+    with pytest.raises(lcm_jsonschema.LcmSyntaxError, match=r"c\.lcm:4: expected ',' or ';'"):
+        lcm_jsonschema.load_types(tmp_path)
