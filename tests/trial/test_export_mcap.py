@@ -14,17 +14,14 @@ from __future__ import annotations
 import base64
 import json
 import math
-import os
-import resource
 import subprocess
 import sys
-import time
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pytest
-from trial_helpers import BIN, ROOT, needs_build, run, short_paper
+from trial_helpers import BIN, ROOT, run, short_paper, timed
 
 sys.path.insert(0, str(ROOT))
 from tools.trial import lcm_jsonschema, urdf_scene  # noqa: E402
@@ -84,10 +81,7 @@ def lcm_log(path: Path) -> list[tuple[str, int, bytes]]:
 def lcm_classes():
     from tools.trial import lcmtypes
 
-    wb = lcmtypes.load()
-    return {cls._get_packed_fingerprint(): cls for cls in
-            (getattr(wb, n) for n in dir(wb)) if isinstance(cls, type)
-            and hasattr(cls, "_get_packed_fingerprint")}
+    return lcmtypes.by_fingerprint()
 
 
 def unrow(v):
@@ -378,15 +372,9 @@ def test_converter_command_line(tmp_path, viewer_trial):
 def test_export_of_the_4_s_trial_takes_at_most_10_s(viewer_trial, tmp_path):
     """CPU time of the whole command (interpreter, imports, reading, writing), which a loaded
     machine cannot inflate; the wall time is printed beside it."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.monotonic()
-    r = subprocess.run([sys.executable, "-m", "tools.trial.export_mcap", str(viewer_trial),
-                        "--out", str(tmp_path / "t.mcap"), "--json", "--quiet"], cwd=ROOT,
-                       capture_output=True, text=True, timeout=300)
-    wall = time.monotonic() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    r, cpu, wall = timed([sys.executable, "-m", "tools.trial.export_mcap", str(viewer_trial),
+                          "--out", str(tmp_path / "t.mcap"), "--json", "--quiet"])
     assert r.returncode == 0, r.stderr
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     print(f"export_mcap of the 4 s paper trial: {cpu:.1f} s CPU, {wall:.1f} s wall")
     assert cpu <= 10.0
 

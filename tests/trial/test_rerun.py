@@ -7,7 +7,6 @@ trial log, saved and verified."""
 from __future__ import annotations
 
 import re
-import resource
 import subprocess
 import sys
 import time
@@ -15,7 +14,7 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from trial_helpers import ROOT
+from trial_helpers import ROOT, timed
 
 sys.path.insert(0, str(ROOT))
 from tools.trial import urdf_scene  # noqa: E402
@@ -122,13 +121,9 @@ def test_converter_command_line(viewer_trial, tmp_path):
 
 
 def test_export_of_the_4_s_trial_takes_at_most_10_s(viewer_trial, tmp_path):
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.monotonic()
-    r = cli(viewer_trial, "--out", tmp_path / "t.rrd", "--quiet")
-    wall = time.monotonic() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    r, cpu, wall = timed([sys.executable, "-m", "tools.trial.export_rerun", str(viewer_trial),
+                          "--out", str(tmp_path / "t.rrd"), "--quiet"])
     assert r.returncode == 0, r.stderr
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     print(f"export_rerun of the 4 s paper trial: {cpu:.1f} s CPU, {wall:.1f} s wall")
     assert cpu <= 10.0
     verify(tmp_path / "t.rrd")

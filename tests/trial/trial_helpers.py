@@ -82,3 +82,19 @@ def log_analysis(out: Path) -> dict:
 
 def log_states(out: Path) -> int:
     return log_analysis(out)["messages"]["WB_STATE"]
+
+
+
+def timed(cmd: list[str], timeout: float = 300) -> tuple[subprocess.CompletedProcess, float, float]:
+    """(result, CPU seconds, wall seconds) of a command run from the repository: CPU time is
+    what a loaded machine cannot inflate (on an idle one it is the wall time)."""
+    import resource
+    import time
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return r, cpu, wall

@@ -92,12 +92,7 @@ def read_events(log_path: Path):
     drop = {ch: (lambda m: None) for ch in CHANNEL_TYPES}
     log = read_log(log_path, drop, say, on_event=lambda c, s, d, m: events.append(Event(c, s, d, m)))
     structs = lcm_jsonschema.load_types()
-    wb = lcmtypes.load()
-    by_fp = {}
-    for name in dir(wb):
-        cls = getattr(wb, name)
-        if isinstance(cls, type) and hasattr(cls, "_get_packed_fingerprint"):
-            by_fp[cls._get_packed_fingerprint()] = cls
+    by_fp = lcmtypes.by_fingerprint()
     for e in events:
         if e.msg is None and e.data[:8] in by_fp:
             try:
@@ -387,9 +382,8 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
            progress=say) -> dict:
     """Writes the MCAP of log_path to out (through a temporary file); returns what was written
     (per-topic counts, the CAN alignment check, warnings)."""
-    import numpy as np
     from foxglove.channels import FrameTransformsChannel, LogChannel, SceneUpdateChannel
-    from foxglove.messages import FrameTransform, FrameTransforms, Log, LogLevel, SceneUpdate, Vector3
+    from foxglove.messages import FrameTransform, FrameTransforms, Log, LogLevel, SceneUpdate
 
     from . import can_timeline, lcm_jsonschema, urdf_scene
     from .logread import LogUnreadable
@@ -572,6 +566,36 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
     return result
 
 
+class UsageError(ValueError):
+    """Bad input found before anything is read or written; `status` is the exit status."""
+
+    def __init__(self, msg: str, status: int):
+        super().__init__(msg)
+        self.status = status
+
+
+def check_paths(log_arg: str, out_arg: str | None, default_name: str,
+                force: bool) -> tuple[Path, Path]:
+    """(log, output file) of an exporter's command line, both checked before anything is read
+    or written (UsageError: 2 for the output, 1 for a missing log)."""
+    from . import paths
+
+    log_path = resolve(log_arg)
+    out = Path(out_arg) if out_arg else log_path.with_name(default_name)
+    if out.is_dir():
+        raise UsageError(f"--out {out}: is a folder; name the {Path(default_name).suffix} file", 2)
+    if out.exists() and not force:
+        raise UsageError(f"{out} exists: pass --force to replace it", 2)
+    try:
+        paths.check_output_dir(out.parent, "--out's folder")
+    except paths.OutputError as e:
+        raise UsageError(str(e), 2) from None
+    if not log_path.exists():
+        raise UsageError(f"{log_path}: no such file" + (f" (no {LOG_NAME} in the folder)"
+                                                        if Path(log_arg).is_dir() else ""), 1)
+    return log_path, out
+
+
 def describe_alignment(check: dict) -> str:
     if check.get("offset_ms") is None:
         return f"CAN alignment: {check.get('master_check', 'not checked')}"
@@ -602,26 +626,11 @@ def main(argv: list[str] | None = None) -> int:
     global QUIET
     QUIET = args.quiet
 
-    from . import paths
-
-    log_path = resolve(args.log)
-    out = Path(args.out) if args.out else log_path.with_name(MCAP_NAME)
-    if out.is_dir():
-        print(f"export_mcap: --out {out}: is a folder; name the .mcap file", file=sys.stderr)
-        return 2
-    if out.exists() and not args.force:
-        print(f"export_mcap: {out} exists: pass --force to replace it", file=sys.stderr)
-        return 2
     try:
-        paths.check_output_dir(out.parent, "--out's folder")
-    except paths.OutputError as e:
+        log_path, out = check_paths(args.log, args.out, MCAP_NAME, args.force)
+    except UsageError as e:
         print(f"export_mcap: {e}", file=sys.stderr)
-        return 2
-    if not log_path.exists():
-        print(f"export_mcap: {log_path}: no such file"
-              + (f" (no {LOG_NAME} in the folder)" if Path(args.log).is_dir() else ""),
-              file=sys.stderr)
-        return 1
+        return e.status
     candump = None
     if args.candump and args.no_candump:
         print("export_mcap: --candump and --no-candump exclude each other", file=sys.stderr)

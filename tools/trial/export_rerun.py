@@ -27,7 +27,6 @@ written under a temporary name and renamed when complete.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 import sys
@@ -363,26 +362,14 @@ def main(argv: list[str] | None = None) -> int:
         return live(args.live, args.save, args.serve, args.ready_file, say)
     if not args.log:
         ap.error("LOG is required (or --live URL)")
-    from . import paths
-    from .export_mcap import ExportError, resolve
+    from .export_mcap import ExportError, UsageError, check_paths
     from .lcmtypes import TypesNotFound
 
-    log_path = resolve(args.log)
-    out = Path(args.out) if args.out else log_path.with_name(RRD_NAME)
-    if out.is_dir():
-        print(f"export_rerun: --out {out}: is a folder; name the .rrd file", file=sys.stderr)
-        return 2
-    if out.exists() and not args.force:
-        print(f"export_rerun: {out} exists: pass --force to replace it", file=sys.stderr)
-        return 2
     try:
-        paths.check_output_dir(out.parent, "--out's folder")
-    except paths.OutputError as e:
+        log_path, out = check_paths(args.log, args.out, RRD_NAME, args.force)
+    except UsageError as e:
         print(f"export_rerun: {e}", file=sys.stderr)
-        return 2
-    if not log_path.exists():
-        print(f"export_rerun: {log_path}: no such file", file=sys.stderr)
-        return 1
+        return e.status
     say(f"exporting {log_path} -> {out}")
     try:
         r = export(log_path, out)

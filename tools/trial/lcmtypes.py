@@ -40,3 +40,15 @@ def load() -> ModuleType:
             return importlib.import_module("wallbrace")
     raise TypesNotFound("generated Python LCM types (package wallbrace) not found in "
                         + ", ".join(tried) + f"; build the host or set {ENV}")
+
+
+def by_fingerprint() -> dict[bytes, type]:
+    """Every generated type by its 8-byte LCM fingerprint (what each encoded message starts
+    with): decodes a channel whatever its name (tools/trial/export_mcap.py, live_rerun.py)."""
+    wb = load()
+    out = {}
+    for name in dir(wb):
+        cls = getattr(wb, name)
+        if isinstance(cls, type) and hasattr(cls, "_get_packed_fingerprint"):
+            out[cls._get_packed_fingerprint()] = cls
+    return out

@@ -69,12 +69,7 @@ def live(url: str, save: str | None, serve: bool, ready_file: str | None, say) -
     from . import lcmtypes
     from .export_rerun import APP_ID, Scene, blueprint
 
-    wb = lcmtypes.load()
-    by_fp = {}
-    for name in dir(wb):
-        cls = getattr(wb, name)
-        if isinstance(cls, type) and hasattr(cls, "_get_packed_fingerprint"):
-            by_fp[cls._get_packed_fingerprint()] = cls
+    by_fp = lcmtypes.by_fingerprint()
     rec = rr.RecordingStream(APP_ID)
     rr.set_log_time_enabled(False, recording=rec)
     rr.set_log_tick_enabled(False, recording=rec)
