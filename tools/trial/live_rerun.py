@@ -56,8 +56,9 @@ def _start_web_viewer(say) -> str:
                 break
         except OSError:
             time.sleep(0.2)
-    say(f"Rerun web viewer: http://127.0.0.1:{web}/?url={url.replace(':', '%3A').replace('/', '%2F')}"
-        f"  (process {p.pid}; stop it with: kill {p.pid})")
+    from .view import web_url
+
+    say(f"Rerun web viewer: {web_url(web, grpc)}  (process {p.pid}; stop it with: kill {p.pid})")
     return url
 
 
