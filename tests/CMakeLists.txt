@@ -161,7 +161,7 @@ add_test(NAME pytest_viewers
                  ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_browser.py)
 set_tests_properties(pytest_viewers PROPERTIES
   ENVIRONMENT "WALLBRACE_FW_BUILD=${WB_FW_BUILD};WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}"
-  TIMEOUT 1800)
+  TIMEOUT 2400)  # measured 12 min at a load of 10 on 2 cores
 add_test(NAME pytest_physics
          COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_physics.py)
 set_tests_properties(pytest_physics PROPERTIES

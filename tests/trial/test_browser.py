@@ -28,8 +28,11 @@ from tools.trial import urdf_scene  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 DRIVER = "/usr/bin/chromedriver"
-WIDTH, HEIGHT = 1600, 900
-LOAD_LIMIT_S = 150  # the web viewer's wasm under the software rasterizer on 2 shared cores
+WIDTH, HEIGHT = 1280, 800  # what the software rasterizer draws each frame
+# The web viewer's wasm compiles and renders under the software rasterizer on 2 shared cores:
+# measured 20-60 s on a quiet machine, over 150 s at a load of 10 (a screenshot command then
+# blocks until the renderer answers, up to selenium's 120 s), so the limit is generous.
+LOAD_LIMIT_S = 480
 
 
 def free_port() -> int:
@@ -86,18 +89,34 @@ def browser():
 
 
 def robot_pixels(png: Path) -> dict[str, int]:
-    """Pixels near each robot colour inside the 3-D view (the left 60 % of the viewer, between
-    its title bar and the text log)."""
+    """Pixels of each robot colour's hue inside the 3-D view's canvas (the blueprint puts it in
+    the left 3/5 of the viewer, above the text log; the viewer's own buttons, blue when
+    selected, are outside this box). By hue and saturation, not by exact colour: the viewer
+    shades the shapes, and the translucent wall greys what is behind it."""
+    from matplotlib.colors import rgb_to_hsv
     from PIL import Image
 
-    img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    img = np.asarray(Image.open(png).convert("RGB")).astype(float) / 255.0
     h, w, _ = img.shape
-    view = img[int(0.08 * h):int(0.78 * h), :int(0.6 * w)]
+    hsv = rgb_to_hsv(img[int(0.10 * h):int(0.62 * h), int(0.01 * w):int(0.57 * w)])
+    coloured = (hsv[..., 1] > 0.4) & (hsv[..., 2] > 0.25)  # the floor, wall, grid are grey
     out = {}
     for part in ("trunk", "arm", "foot"):
-        c = np.array([round(255 * v) for v in urdf_scene.COLORS[part][:3]])
-        out[part] = int((np.abs(view - c).max(axis=2) < 40).sum())
+        ref = rgb_to_hsv(np.array([urdf_scene.COLORS[part][:3]]))[0, 0]
+        d = np.abs(hsv[..., 0] - ref)
+        out[part] = int((coloured & (np.minimum(d, 1 - d) < 0.05)).sum())  # within 18 degrees
     return out
+
+
+# Of the 3-D view's canvas (about 700 x 400 pixels at this window size), the robot as the
+# blueprint's eye sees it at the trial's end covers thousands of trunk pixels and hundreds of arm
+# and foot pixels (measured 4302, 638, 569 at 1600 x 900); the loading screen or an empty scene
+# has none of these hues.
+MIN_PIXELS = {"trunk": 1000, "arm": 150, "foot": 150}
+
+
+def drawn(seen: dict[str, int]) -> bool:
+    return all(seen.get(k, 0) >= n for k, n in MIN_PIXELS.items())
 
 
 def test_the_web_viewer_draws_the_robot(served, tmp_path):
@@ -117,7 +136,7 @@ def test_the_web_viewer_draws_the_robot(served, tmp_path):
             except TimeoutException:  # the renderer busy with the wasm under swiftshader
                 continue
             seen = robot_pixels(shot)
-            if all(n >= 150 for n in seen.values()):
+            if drawn(seen):
                 break
     finally:
         drv.quit()
@@ -125,4 +144,4 @@ def test_the_web_viewer_draws_the_robot(served, tmp_path):
     keep.mkdir(parents=True, exist_ok=True)
     shutil.copy(shot, keep / "rerun-web-viewer.png")  # to look at after a failure
     print(f"robot pixels in the 3-D view: {seen}; screenshot {keep / 'rerun-web-viewer.png'}")
-    assert all(n >= 150 for n in seen.values()), seen
+    assert drawn(seen), seen

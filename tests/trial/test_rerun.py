@@ -133,9 +133,11 @@ def test_live_stream_of_a_running_trial(viewer_trial, tmp_path):
     """The trial's log replayed at its own pace on a private LCM port, streamed by --live into
     an .rrd: it ends with the trial's end event, verifies, and holds the robot's motion (UDP
     multicast may drop a few datagrams on a loaded machine: most states must arrive)."""
-    import random
+    import signal
 
-    url = f"udpm://239.255.76.67:{random.SystemRandom().randrange(20000, 60000)}?ttl=0"
+    from tools.trial import runner
+
+    url = runner.lcm_url(runner.free_port())  # a trial's URL: its port and receive buffer
     ready, out = tmp_path / "ready", tmp_path / "live.rrd"
     p = subprocess.Popen([sys.executable, "-m", "tools.trial.export_rerun", "--live", url,
                           "--save", str(out), "--ready-file", str(ready)], cwd=ROOT,
@@ -148,7 +150,11 @@ def test_live_stream_of_a_running_trial(viewer_trial, tmp_path):
         r = subprocess.run([str(ROOT / "tools" / "replay.sh"), "--url", url,
                             str(viewer_trial)], capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
-        p.wait(timeout=60)  # the end event stops it
+        try:
+            p.wait(timeout=30)  # the end event stops it ...
+        except subprocess.TimeoutExpired:  # ... unless UDP dropped it: then as the runner does
+            p.send_signal(signal.SIGTERM)
+            p.wait(timeout=180)
     finally:
         if p.poll() is None:
             p.kill()
