@@ -82,8 +82,8 @@ def blueprint():
                 plots, column_shares=[3, 2]),
             rrb.TextLogView(origin="/events", name="events"), row_shares=[5, 1]),
         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
-        # paused: a recording opens on its last moment and the viewer redraws only when asked
-        # (playing, it redraws every frame: heavy under a software rasterizer)
+        # paused: the recording opens at the trial's start and the viewer redraws only when
+        # asked (playing, it redraws every frame: heavy under a software rasterizer)
         rrb.TimePanel(timeline=TIMELINE, state="expanded", play_state="paused"))
 
 
