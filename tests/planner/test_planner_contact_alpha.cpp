@@ -265,6 +265,19 @@ int main() {
         (void)h.step(Vec2(0.2665, 0.05), 0.0, false);
         CHECK(!h.ca.in_contact());
     });
+    check::run("a_hand_that_carries_load_stays_in_contact_whatever_the_wall_line_says", [&] {
+        Touched h(arm, k_c, k_cd, ap);
+        // the hand's odometry drifts 4 mm off the learned line (more than release_tol, 3 mm)
+        // while it carries 60 N (above refine_force: the line does not follow it): the force
+        // decides, the hand is on the wall (the old rule ended this contact and the robot fell)
+        for (int k = 0; k < 20; ++k) (void)h.step(Vec2(0.266, 0.05), 60.0);
+        CHECK(h.ca.in_contact() && h.ca.episodes() == 1);
+        // the same place without load: it has left (release_hold_s: the third sample)
+        for (int k = 0; k < 2; ++k) (void)h.step(Vec2(0.266, 0.05), 0.3);
+        CHECK(h.ca.in_contact());
+        (void)h.step(Vec2(0.266, 0.05), 0.3);
+        CHECK(!h.ca.in_contact());
+    });
     check::run("the_wall_that_stopped_the_hand_short_is_where_the_contact_rules_look", [&] {
         // The robot believes the wall at 0.40; the real one stops the hand 15 cm short of its
         // plan (rule a). The learned line is there: leaving it by 3.5 mm is a loss, coming back
