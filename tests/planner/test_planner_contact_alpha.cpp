@@ -278,6 +278,28 @@ int main() {
         (void)h.step(Vec2(0.266, 0.05), 0.3);
         CHECK(!h.ca.in_contact());
     });
+    check::run("after_a_strike_a_line_off_by_a_centimetre_ends_no_contact_the_hand_pushes_on", [&] {
+        Touched h(arm, k_c, k_cd, ap);
+        // the strike's odometry puts the hand 8 mm off the learned line while the (unsettled)
+        // estimate says it pushes 150 N: the line alone does not end the contact
+        for (int k = 0; k < 10; ++k) (void)h.step(Vec2(0.262, 0.05), 150.0, true, false);
+        CHECK(h.ca.in_contact() && h.ca.episodes() == 1);
+        // unsettled and not pushing, 8 mm off: it has left (the line decides)
+        for (int k = 0; k < 3; ++k) (void)h.step(Vec2(0.262, 0.05), 0.5, true, false);
+        CHECK(!h.ca.in_contact());
+        // settled, pushing 20 N at the same place, 8 mm off the old line (inside the belief's
+        // 5 cm window): contact again, and the wall is learned there
+        (void)h.step(Vec2(0.262, 0.05), 20.0);
+        (void)h.step(Vec2(0.262, 0.05), 20.0);
+        CHECK(h.ca.in_contact() && h.ca.episodes() == 2);
+        CHECK_NEAR(h.ca.wall_offset(), -0.008, 1e-6);
+        // pushing 20 N 6 cm off the line (outside the window): no contact there
+        Touched g(arm, k_c, k_cd, ap);
+        for (int k = 0; k < 3; ++k) (void)g.step(Vec2(0.262, 0.05), 0.5);
+        CHECK(!g.ca.in_contact());
+        for (int k = 0; k < 4; ++k) (void)g.step(Vec2(0.21, 0.05), 20.0);
+        CHECK(!g.ca.in_contact() && g.ca.episodes() == 1);
+    });
     check::run("the_wall_that_stopped_the_hand_short_is_where_the_contact_rules_look", [&] {
         // The robot believes the wall at 0.40; the real one stops the hand 15 cm short of its
         // plan (rule a). The learned line is there: leaving it by 3.5 mm is a loss, coming back

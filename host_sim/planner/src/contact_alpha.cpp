@@ -137,8 +137,17 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
     bool change;
     // the force, where it decides, is the better sensor: the learned line drifts with the
     // odometry (3.5 mm measured over a long contact) and carries the contact's depth
-    if (contact_) change = force ? fn_ < cp_.release_force : dl < -cp_.release_tol;
-    else if (force) change = fn_ > cp_.touch_force && dl > -cp_.release_tol;
+    // Off the line with the force not settled (an impact) ends a contact only where the force,
+    // if observable, does not say the hand pushes: after a strike the line can be a centimetre
+    // off while the hand pushes 150 N (L = 0.40 m, 22 N s), and a contact ended there sends
+    // the arm back to the plan's stiffness, which throws the robot back off the wall.
+    if (contact_)
+      change = force ? fn_ < cp_.release_force
+                     : dl < -cp_.release_tol && !(m.force_valid && fn_ > cp_.touch_force);
+    // pushing again on the wall, within the belief's window of the line: the line can be a
+    // centimetre off after an impact (the odometry at the strike; 11 mm measured at L = 0.40 m
+    // with the hand pushing 170 N), and the force says where the wall is (begin() below)
+    else if (force) change = fn_ > cp_.touch_force && dl > -cp_.wall_window;
     else change = away_ && dl > -cp_.touch_tol;  // an impact, or no force at this posture
     if (!change) {
       still_since_ = -1;
@@ -153,6 +162,7 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
           changes_.push_back({t, false, episodes_, hand_, dl});
         } else {
           begin(t, d);
+          if (force) offset_ = d;  // the wall is where the hand pushes on it
         }
       }
     }

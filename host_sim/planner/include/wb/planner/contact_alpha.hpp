@@ -30,9 +30,10 @@
 //           measurement for release_hold_s: the hand has left the wall (the robot was pushed
 //           back, the arm came off). A hand resting on the wall without pushing has left it too:
 //           it carries nothing, and its stiffness goes back to the plan's;
-//   again:  where the force decides, the hand pushes again (f_n > touch_force) within release_tol
-//           of the learned line; where it does not (an impact, or a posture where it is not
-//           observable), d > -touch_tol once the hand has been more than release_tol off the
+//   again:  where the force decides, the hand pushes again (f_n > touch_force) within the
+//           belief's window of the learned line, and the line is learned again where it pushes
+//           (after an impact the line can be a centimetre off); where it does not (an impact,
+//           or a posture where it is not observable), d > -touch_tol once the hand has been more than release_tol off the
 //           line since the loss (a hand that stopped pushing but rests where it was has not come
 //           back); either for touch_hold_s.
 // The force decides only where its estimate holds: the arm quasi-static (force_settled; not in
@@ -162,7 +163,7 @@ class ContactAlpha {
   const Vec2& dp() const { return dp_; }              // the last one in contact
   const Vec2& reference() const { return ref_; }      // p_ref of the last dp
   double normal_force() const { return fn_; }         // the last f_n estimate (NaN: none) [N]
-  double wall_offset() const { return offset_; }      // learned at the first contact [m]
+  double wall_offset() const { return offset_; }  // learned at the first contact, at a contact by force [m]
   // The last measured sphere distance to the line the rules use (positive beyond it) [m].
   double wall_gap() const { return gap_; }
   const AlphaResult& last() const { return last_; }
