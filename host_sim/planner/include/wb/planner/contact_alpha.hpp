@@ -33,9 +33,11 @@
 //   again:  where the force decides, the hand pushes again (f_n > touch_force) within the
 //           belief's window of the learned line, and the line is learned again where it pushes
 //           (after an impact the line can be a centimetre off); where it does not (an impact,
-//           or a posture where it is not observable), d > -touch_tol once the hand has been more than release_tol off the
-//           line since the loss (a hand that stopped pushing but rests where it was has not come
-//           back); either for touch_hold_s.
+//           or a posture where it is not observable), d > -touch_tol once the hand has been
+//           more than release_tol off the line since the loss (a hand that stopped pushing but
+//           rests where it was has not come back); either for touch_hold_s.
+//   Off the line with the force unsettled ends a contact only where an observable force does
+//   not say the hand pushes (f_n <= touch_force).
 // The force decides only where its estimate holds: the arm quasi-static (force_settled; not in
 // an impact, whose accelerations the telemetry does not resolve).
 // In contact each cycle dp = p - p_ref and alpha = eq. 22 (alpha_scaling), which the caller sends
@@ -163,7 +165,9 @@ class ContactAlpha {
   const Vec2& dp() const { return dp_; }              // the last one in contact
   const Vec2& reference() const { return ref_; }      // p_ref of the last dp
   double normal_force() const { return fn_; }         // the last f_n estimate (NaN: none) [N]
-  double wall_offset() const { return offset_; }  // learned at the first contact, at a contact by force [m]
+  // the wall line learned at the first contact (refined, and learned again at a contact by
+  // force) against the estimate [m]
+  double wall_offset() const { return offset_; }
   // The last measured sphere distance to the line the rules use (positive beyond it) [m].
   double wall_gap() const { return gap_; }
   const AlphaResult& last() const { return last_; }
