@@ -312,8 +312,11 @@ def test_events_are_foxglove_logs_at_their_sim_time(mcap):
     ev = mcap.json("WB_EVENT")
     trig = [t for t, e in ev if e["kind"] == "trigger"]
     assert trig and any(t == trig[0] and m.startswith("trigger") for t, m in text)
-    contacts = [t for t, e in ev if e["kind"] == "contact"]
-    assert len([m for _, m in text if m.startswith("contact")]) == len(contacts) == 2
+    # every contact and every contact that ended, per arm (the paper trial: three each)
+    for kind in ("contact", "contact_lost"):
+        times = sorted(t for t, e in ev if e["kind"] == kind)
+        assert len(times) >= 2
+        assert sorted(t for t, m in text if m.startswith(kind + " ")) == times
     pushes = mcap.json("WB_PUSH")
     assert len([m for _, m in text if m.startswith("push")]) == len(pushes) == 6
     assert any(m.startswith("end") for _, m in text)
