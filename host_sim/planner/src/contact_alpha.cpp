@@ -135,12 +135,12 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
       offset_ += cp_.refine_gain * (d - offset_);
     }
     bool change;
-    // the force, where it decides, is the better sensor: the learned line drifts with the
-    // odometry (3.5 mm measured over a long contact) and carries the contact's depth
-    // Off the line with the force not settled (an impact) ends a contact only where the force,
-    // if observable, does not say the hand pushes: after a strike the line can be a centimetre
-    // off while the hand pushes 150 N (L = 0.40 m, 22 N s), and a contact ended there sends
-    // the arm back to the plan's stiffness, which throws the robot back off the wall.
+    // The force, where it decides, is the better sensor: the learned line drifts with the
+    // odometry (3.5 mm measured over a long contact) and carries the contact's depth. Off the
+    // line with the force not settled (an impact) ends a contact only where the force, if
+    // observable, does not say the hand pushes: after a strike the line can be a centimetre off
+    // while the hand pushes 150 N (L = 0.40 m, 22 N s), and a contact ended there sends the arm
+    // back to the plan's stiffness, which throws the robot back off the wall.
     if (contact_)
       change = force ? fn_ < cp_.release_force
                      : dl < -cp_.release_tol && !(m.force_valid && fn_ > cp_.touch_force);
@@ -161,8 +161,8 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
           away_ = dl < -cp_.release_tol;
           changes_.push_back({t, false, episodes_, hand_, dl});
         } else {
-          begin(t, d);
           if (force) offset_ = d;  // the wall is where the hand pushes on it
+          begin(t, d);
         }
       }
     }
