@@ -94,6 +94,7 @@ void ContactModel::collide() {
     dJointGroupEmpty(group_);
     used_ = 0;
     redos_ = 0;
+    lowered_ = 0;
     std::vector<dContactGeom>& pts = scratch_;
     const struct {
         dGeomID g;
@@ -172,13 +173,25 @@ double friction_tol(double cap) { return 1e-6 + 1e-3 * cap; }
 
 }  // namespace
 
+bool ContactModel::outside(size_t i) const {
+    const PointForce p = point_force(i);
+    const double cap = records_[i].mu * std::max(p.fn, 0.0);
+    return std::max(std::fabs(p.f1), std::fabs(p.f2)) > cap + friction_tol(cap);
+}
+
+bool ContactModel::friction_admissible() const {
+    for (size_t i = 0; i < used_; ++i)
+        if (outside(i)) return false;
+    return true;
+}
+
 bool ContactModel::friction_converged() const {
     for (size_t i = 0; i < used_; ++i) {
         const PointForce p = point_force(i);
         const Record& r = records_[i];
         const double cap = r.mu * std::max(p.fn, 0.0);
         const double ft = std::max(std::fabs(p.f1), std::fabs(p.f2));
-        if (ft > cap + friction_tol(cap)) return false;  // outside the pyramid
+        if (outside(i)) return false;  // outside the pyramid
         // Sliding at an absolute bound well below mu f.n: Coulomb friction would be larger.
         if (r.bound >= 0 && ft >= r.bound - friction_tol(r.bound) && r.bound < 0.98 * cap)
             return false;
@@ -208,12 +221,57 @@ void ContactModel::use_solved_normals() {
         r.prev_g = g;
         bound[i] = std::max(next, 0.0);
     }
-    if (ode_joints_) dJointGroupEmpty(group_);
-    for (size_t i = 0; i < used_; ++i) {
-        records_[i].bound = bound[i];
-        if (ode_joints_) create_joint(i);
+    for (size_t i = 0; i < used_; ++i) records_[i].bound = bound[i];
+    recreate_joints();
+}
+
+void ContactModel::recreate_joints() {
+    if (ode_joints_) {
+        dJointGroupEmpty(group_);
+        for (size_t i = 0; i < used_; ++i) create_joint(i);
     }
     ++redos_;
+}
+
+void ContactModel::lower_bounds(bool zero_outside) {
+    // Why (README "Friction"; measured on the trial pushed 160 N on the right shoulder, hands
+    // on the wall, 16 of its steps at 2.770-2.799 s stopping at the cap, 11 with a point
+    // outside): (a) where the friction presses a contact into its surface (a hand on the wall
+    // whose friction's moment loads it), g(b) = mu f.n(b) rises with slope 0.987 while the point
+    // slides on both pyramid rows and is flat once it sticks; the secant through two sliding
+    // pairs jumps past the kink (to 1415, 1952, 1021 N for a cap of 298-304 N), the next one
+    // lands back 20-40 N above the last sliding bound, and the 16th solve left the hand at a
+    // bound of 1025 N, 429 N of friction on 304 N of mu f.n; (b) the per-point secants of coupled
+    // points (a foot on the floor and the hands, through the body) take their slopes from pairs
+    // where every bound moved and oscillate: the foot ended 0.1-0.7% outside. Only an outside
+    // point's bound is lowered, to the secant root of g(b) = b + m (m half the pyramid's
+    // tolerance: inside by m where g is linear), clamped to [0, min(b, g)]: a bound its last
+    // normal force carries, never raised (after the jump of (a) the secant through the last
+    // sliding and the sticking pair: 219 N). Where coupling still leaves a point outside after
+    // kProjections lowerings its friction is dropped for the step (bound 0 is always inside).
+    // The step ends admissible, its sliding points at or short of their face (friction_converged's
+    // 2% may not hold: counted in ContactForces::friction_lowered), the forces reported those of
+    // this last solve. Measured on that trial: each such step took one lowering; the sliding
+    // points ended at 0.88-1.00 of their face.
+    for (size_t i = 0; i < used_; ++i) {
+        Record& r = records_[i];
+        if (!outside(i)) continue;  // inside: its bound stays
+        const double g = r.mu * std::max(point_force(i).fn, 0.0);
+        const double b = r.bound < 0 ? g : r.bound;
+        // The secant root of g(b) = b + m, m half the pyramid's tolerance (inside by m where g
+        // is linear), from the last two pairs; within [0, min(b, g)]: never raised.
+        const double m = 0.5 * friction_tol(g);
+        double next = g - m;
+        if (r.prev_bound >= 0 && std::fabs(b - r.prev_bound) > 1e-12 * (1 + b)) {
+            const double slope = (g - r.prev_g) / (b - r.prev_bound);
+            if (slope < 1) next = b + (g - b - m) / (1 - slope);
+        }
+        r.prev_bound = b;
+        r.prev_g = g;
+        r.bound = zero_outside ? 0.0 : std::clamp(next, 0.0, std::min(b, g));
+    }
+    ++lowered_;
+    recreate_joints();
 }
 
 ContactForces ContactModel::forces() const {
@@ -236,6 +294,7 @@ ContactForces ContactModel::forces() const {
         if (cap > 0) f.max_friction_ratio = std::max(f.max_friction_ratio, ft / cap);
     }
     f.friction_redos = redos_;
+    f.friction_lowered = lowered_;
     return f;
 }
 

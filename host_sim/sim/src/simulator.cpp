@@ -174,7 +174,7 @@ void Simulator::Impl::world_step() {
     // its force bound ended beyond it (SolverConfig::lazy_drive_bounds), or (b) a contact's
     // friction lies outside its pyramid or short of it while sliding (contact.hpp: the friction
     // bounds' fixed point). Both keep the same physics as one exact solve of the bounded problem.
-    constexpr int kMaxSolves = 16;
+    constexpr int kMaxSolves = kMaxFrictionSolves;
     robot->save_state();
     bool bounded = lazy.empty();
     for (int solve = 1;; ++solve) {
@@ -192,6 +192,13 @@ void Simulator::Impl::world_step() {
         }
         if (!friction_ok) contacts->use_solved_normals();
     }
+    // The fixed point stopped at its cap with a point outside its pyramid: bounds the last
+    // solve's normal forces carry (ContactModel::lower_to_admissible, contact.cpp for why).
+    contacts->lower_to_admissible([&] {
+        robot->restore_state();
+        dWorldStep(world, cfg.step);
+        ++lcp_solves;
+    });
 }
 
 bool Simulator::Impl::drives_beyond() const {
@@ -208,7 +215,7 @@ bool Simulator::Impl::drives_beyond() const {
 void Simulator::Impl::tree_step() {
     // The same loop as world_step (same checks, same fixed point), but a redo for friction only
     // re-solves TreeStep's small LCP; a drive beyond its bound re-forms the step with the bounds.
-    constexpr int kMaxSolves = 16;
+    constexpr int kMaxSolves = kMaxFrictionSolves;
     bool bounded = lazy.empty();
     tree->begin(cfg.step);
     for (int solve = 1;; ++solve) {
@@ -227,6 +234,11 @@ void Simulator::Impl::tree_step() {
             tree->update_friction_bounds();
         }
     }
+    contacts->lower_to_admissible([&] {
+        tree->update_friction_bounds();
+        tree->solve();
+        ++lcp_solves;
+    });
     tree->finish();
 }
 

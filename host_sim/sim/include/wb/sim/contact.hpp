@@ -17,7 +17,10 @@
 // up to 9.3x. The simulator therefore checks every point after each step and, where one is
 // outside, takes the step again with absolute friction bounds mu f.n from the last solution
 // (a fixed point: usually 1-3 redos), until every point lies inside the pyramid and the sliding
-// ones within 2% of its face.
+// ones within 2% of its face. Where it has not converged after 16 solves and a point is still
+// outside (coupled points whose per-point secants oscillate, a bound jumped past the point's
+// sticking kink: README "Friction"), the outside points' bounds are lowered to ones their normal
+// forces carry until every point is inside (lower_to_admissible).
 //
 // Forces are read back through dJointFeedback structs in storage owned here, sized once, so the
 // pointers ODE keeps stay valid through dWorldStep.
@@ -55,6 +58,8 @@ struct ContactForces {
     std::array<int, kNumParts> floor_points{}, wall_points{};
     int friction_violations = 0;   // points outside their friction pyramid after the solve
     int friction_redos = 0;        // extra solves the friction fixed point took this step
+    int friction_lowered = 0;      // of these, solves with lowered bounds after the cap
+                                   // (ContactModel::lower_to_admissible)
     double max_friction_ratio = 0; // max over points of max(|f.t1|, |f.t2|) / (mu f.n)
     ContactForces() {
         floor.fill(Eigen::Vector3d::Zero());
@@ -71,6 +76,10 @@ struct WallPlane {
     double offset;           // n . p = offset on the plane
 };
 WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& shoulder);
+
+// Solves of one step's friction fixed point before it stops (Simulator: world_step, tree_step);
+// a point it leaves outside its pyramid is then handled by ContactModel::lower_to_admissible.
+constexpr int kMaxFrictionSolves = 16;
 
 class ContactModel {
 public:
@@ -100,6 +109,27 @@ public:
     // Re-creates this step's contact joints with absolute friction bounds mu f.n, f.n the normal
     // force of the last solve (the fixed point of the friction bounds; see the header).
     void use_solved_normals();
+    // Is every point inside its friction pyramid (the first test of friction_converged)?
+    bool friction_admissible() const;
+    // When the fixed point stops at its cap (kMaxFrictionSolves) with a point outside its
+    // pyramid: lowers the bound of each point outside to one the last solve's normal force
+    // carries (the secant root of b = mu f.n(b) - m, within [0, min(b, mu f.n)]: never raised;
+    // contact.cpp lower_bounds for why) and, from the kProjections-th lowering on, to 0; `solve`
+    // re-solves the step with the new bounds (the contact joints or rows re-created). Repeats
+    // until every point is inside: at most kProjections + points solves (an outside point has a
+    // bound > 0, so each round past the projections zeroes one more), and none where the fixed
+    // point ended inside, so every step it converged is unchanged. Returns the solves taken.
+    static constexpr int kProjections = 4;
+    template <class Solve>
+    int lower_to_admissible(Solve&& solve) {
+        int solves = 0;
+        for (int round = 0; !friction_admissible(); ++round) {
+            lower_bounds(round >= kProjections);
+            solve();
+            ++solves;
+        }
+        return solves;
+    }
     ContactForces forces() const;   // after dWorldStep: from the feedback storage
 
     // For TreeStep (tree_step.hpp), which forms the contact rows itself: with ode_joints off,
@@ -138,6 +168,9 @@ private:
         double fn, f1, f2;
     };
     PointForce point_force(size_t i) const;
+    bool outside(size_t i) const;
+    void lower_bounds(bool zero_outside);
+    void recreate_joints();
     void create_joint(size_t i);
     dWorldID world_;
     dJointGroupID group_;
@@ -150,7 +183,7 @@ private:
     std::vector<Record> records_;
     std::vector<dContactGeom> scratch_;     // dCollide output, reused every step
     size_t used_ = 0;
-    int redos_ = 0;
+    int redos_ = 0, lowered_ = 0;
     bool ode_joints_ = true;
 };
 
