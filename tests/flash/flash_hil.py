@@ -226,9 +226,14 @@ def main():
     b = boot_line(start_bootloader(2, 0))
     check(b is not None and b["crc32"] == hdr["stm32f205rb"]["crc32"],
           f"node 2: restarted bootloader boots the old image ({b})")
-    p = start_bootloader(2, 60000)
+    # The window and the ENTER timeout leave room for make and the tool's start-up under the
+    # guest's TCG on a loaded machine: with 60 s and the tool's default 5 s a CI run once saw no
+    # ENTER acknowledged (the bootloader exits as soon as ENTER arrives, so a long window costs
+    # nothing when all is well).
+    p = start_bootloader(2, 300000)
     reflash_json = os.path.join(OUT, "reflash.json")
-    env = dict(os.environ, FLASH_ARGS=f"--no-progress --ack-timeout 2 --json {reflash_json}")
+    env = dict(os.environ,
+               FLASH_ARGS=f"--no-progress --ack-timeout 2 --enter-timeout 30 --json {reflash_json}")
     # -o setup: the set-up step ran on the host before this test; in the guest it would only
     # ask dpkg about some 40 packages again, tens of seconds under TCG.
     mk = subprocess.run(["make", "--no-print-directory", "-o", "setup", "-C", ROOT, "flash",
