@@ -27,6 +27,7 @@ add_library(wb_planner STATIC
   src/problem_io.cpp
   src/pso.cpp
   src/reference_method.cpp
+  src/sagittal_wall.cpp
   src/solver.cpp
   src/stiffness.cpp
   src/trigger.cpp

@@ -172,5 +172,84 @@ int main() {
         CHECK(pn.triggered());
         CHECK_NEAR(pn.planned_wall(0).rho, 0.30, 1e-12);
     });
+    check::run("sagittal_wall_line_of_a_turned_wall", [] {
+        // yaw 0: eq. 13's line itself (rho = L, mu, |n_2| = 1), bitwise
+        WallMotion m;
+        CHECK(sagittal_wall_line({0.30, 0.2, 0.0}, -0.0825, &m));
+        CHECK(m.rho == 0.30 && m.mu == 0.2 && m.normal_in_plane == 1.0);
+        // any yaw: points of the arm's plane on the line are on the plane, and a point d off the
+        // line (along its unit normal) is d |n_2| off the plane
+        for (double yaw : {-1.2, -0.5, 0.3, 0.9}) {
+            for (double y : {-0.0825, 0.0825}) {
+                const WallPlaneSpec w{0.35, -0.15, yaw};
+                CHECK(sagittal_wall_line(w, y, &m));
+                auto plane = [&](double x, double z) {  // signed distance, + beyond the wall
+                    return (std::cos(yaw) * x + std::sin(yaw) * y - w.incline * z - w.distance) /
+                           std::sqrt(1 + w.incline * w.incline);
+                };
+                for (double z : {-0.3, 0.0, 0.2}) {
+                    CHECK_NEAR(plane(m.mu * z + m.rho, z), 0.0, 1e-12);
+                    const Vec2 n = Vec2(1, -m.mu) / std::sqrt(1 + m.mu * m.mu);
+                    const Vec2 p = Vec2(m.mu * z + m.rho, z) - 0.05 * n;
+                    CHECK_NEAR(plane(p.x(), p.y()), -0.05 * m.normal_in_plane, 1e-12);
+                }
+            }
+        }
+        // a wall at the side has no line in the arm's plane
+        WallMotion kept;
+        kept.rho = 7;
+        CHECK(!sagittal_wall_line({0.25, 0.0, M_PI / 2}, 0.0825, &kept));
+        CHECK(kept.rho == 7);
+    });
+    check::run("turned_wall_each_hand_sphere_planned_onto_the_plane", [] {
+        // The wall turned 30 deg toward the left and inclined: each arm plans for the wall's
+        // line in its own plane (the right shoulder is further from it), and the planned hand
+        // sphere (radius 0.03 m around the wrist frame) touches the plane itself.
+        ArmPlannerConfig cfg;
+        cfg.wall_yaw = 30 * M_PI / 180;
+        cfg.wall_mu = 0.1;
+        cfg.replan_period = 0;
+        ArmPlanner pl(cfg);
+        std::array<Vec2, 2> hanging{{cfg.rest, cfg.rest}};
+        for (int k = 0; k < 10; ++k) (void)pl.update(k * 0.005, 0.40, hanging);
+        CHECK(pl.triggered());
+        CHECK_NEAR(pl.standing_wall(0).rho - pl.standing_wall(1).rho,
+                   2 * 0.0825 * std::tan(cfg.wall_yaw), 1e-12);
+        for (int arm = 0; arm < 2; ++arm) {
+            CHECK(pl.faces_wall(arm));
+            const Result& r = pl.optimization(arm);
+            CHECK(r.feasible);
+            const double c = std::cos(cfg.wall_yaw), s = std::sin(cfg.wall_yaw);
+            const double d = (c * r.hand.x() + s * cfg.shoulder_y[arm] - cfg.wall_mu * r.hand.y() -
+                              cfg.wall_distance) /
+                             std::sqrt(1 + cfg.wall_mu * cfg.wall_mu);
+            CHECK_NEAR(d, -cfg.hand_radius, 1e-7);
+        }
+        // the left hand (nearer the wall) reaches less far forward than the right
+        CHECK(pl.optimization(1).hand.x() < pl.optimization(0).hand.x() - 0.05);
+    });
+    check::run("wall_parallel_to_the_arms_they_stay_at_rest", [] {
+        // A wall at the robot's left (yaw 90 deg): eq. 1 fires on the lean toward it, but the
+        // planar arms cannot leave their sagittal planes: both stay at rest, and say why.
+        ArmPlannerConfig cfg;
+        cfg.wall_yaw = M_PI / 2;
+        ArmPlanner pl(cfg);
+        std::array<Vec2, 2> hanging{{cfg.rest, cfg.rest}};
+        PlannerOutput o;
+        for (int k = 0; k < 10; ++k) o = pl.update(k * 0.005, 0.40, hanging);
+        CHECK(pl.triggered());
+        for (int arm = 0; arm < 2; ++arm) {
+            CHECK(!pl.faces_wall(arm));
+            for (int j = 0; j < 2; ++j) {
+                CHECK_NEAR(o.joint[arm][j].q_d, cfg.rest[j], 0.0);
+                CHECK_NEAR(o.joint[arm][j].k_qi, cfg.rest_k_qi, 0.0);
+            }
+            CHECK(!o.send_alpha[arm]);
+        }
+        auto ev = pl.take_events();
+        CHECK(ev.size() == 3);
+        CHECK(ev[1].detail.find("parallel") != std::string::npos);
+        CHECK(pl.take_plans().empty());
+    });
     return check::summary("planner_arm_planner");
 }

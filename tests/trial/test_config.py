@@ -84,3 +84,39 @@ def test_a_config_that_sets_nothing_is_refused(tmp_path, text):
         load(p)
     p.write_text('[trial]\nname = "x"\n')  # one field is enough: the rest is the default
     assert load(p)["trial"]["duration_s"] == 6.0
+
+
+def test_walls_turned_and_listed():
+    """wall.yaw_deg, [[extra_wall]] and the [[wall]] list form (its first entry the robot's
+    wall, the others further walls); the expanded form round-trips through TOML."""
+    cfg = expand({"wall": {"yaw_deg": 30.0}})
+    assert cfg["wall"]["yaw_deg"] == 30.0 and cfg["extra_wall"] == []
+    listed = expand(tomllib.loads(
+        "[[wall]]\ndistance_m = 0.35\nyaw_deg = -20.0\nbelief_offset_m = 0.01\n"
+        "[[wall]]\ndistance_m = 0.25\nyaw_deg = 90.0\nfriction = 0.5\n"))
+    assert listed["wall"]["distance_m"] == 0.35 and listed["wall"]["yaw_deg"] == -20.0
+    assert listed["wall"]["belief_offset_m"] == 0.01
+    assert listed["extra_wall"] == [{"distance_m": 0.25, "yaw_deg": 90.0, "incline_mu": 0.0,
+                                     "friction": 0.5}]
+    assert expand(tomllib.loads(to_toml(listed))) == listed
+    # the sweep of yaw 0 is the old wall: the default adds nothing to the wb-sim command line
+    from trial import runner
+    assert "--wall-yaw" not in runner.sim_args(expand({}))
+    assert "--wall-yaw" in runner.sim_args(cfg)
+    assert runner.sim_args(listed).count("--extra-wall") == 1
+    spec = runner.sim_args(listed)[runner.sim_args(listed).index("--extra-wall") + 1]
+    assert spec == "distance=0.25,yaw_deg=90.0,incline=0.0,friction=0.5"
+
+
+@pytest.mark.parametrize("raw, message", [
+    ({"wall": {"yaw_deg": 95.0}}, "wall.yaw_deg: 95.0 is out of range; expected a float in [-90.0, 90.0]"),
+    ({"extra_wall": [{"yaw_deg": 200.0}]}, "extra_wall[0].yaw_deg: 200.0 is out of range"),
+    ({"extra_wall": [{"present": False}]}, "extra_wall[0].present: unknown key"),
+    ({"wall": [{}, {"belief_offset_m": 0.1}]}, "wall[1].belief_offset_m: not a key of a further wall"),
+    ({"wall": []}, "wall: an empty [[wall]] list"),
+    ({"extra_wall": [{}, {}, {}, {}]}, "extra_wall: 4 walls; at most 3 besides [wall]"),
+])
+def test_bad_walls_are_named(raw, message):
+    with pytest.raises(ConfigError) as e:
+        expand(raw)
+    assert message in str(e.value)

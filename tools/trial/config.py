@@ -79,11 +79,26 @@ SCHEMA: dict[str, dict[str, Field]] = {
                         0.05, 2.0),
         "incline_mu": F("float", 0.0, "mu of the wall line x = mu z + rho", -1.0, 1.0),
         "friction": F("float", 0.8, "Coulomb friction of the wall contact", 0.0, 2.0),
+        "yaw_deg": F("float", 0.0, "the wall turned about the vertical: its normal (from the "
+                     "robot toward the wall) at this angle from +x toward the robot's left; "
+                     "distance_m is then along that normal from the midpoint of the shoulder "
+                     "axes (host_sim/planner sagittal_wall.hpp); eq. 1 is taken along it and "
+                     "each arm plans for the wall's line in its own plane", -90.0, 90.0),
         "present": F("bool", True, "false: no wall at all"),
         "belief_offset_m": F("float", 0.0, "what the robot believes: the wall at distance_m + this "
                              "(the paper's robot knows it 'with an accuracy of a few "
                              "centimeters'); eq. 1, eq. 19 and the estimator use the belief, the "
                              "simulation the wall", -0.2, 0.2),
+    },
+    "extra_wall": {
+        "distance_m": F("float", 0.30, "distance along its normal from the midpoint of the "
+                        "shoulder axes at the initial stance", 0.05, 2.0),
+        "yaw_deg": F("float", 90.0, "its normal's angle from +x toward the left (90: a wall "
+                     "at the robot's left side, -90: at its right, 180: behind it)",
+                     -180.0, 180.0),
+        "incline_mu": F("float", 0.0, "mu: the plane n_h . (p - O) = rho + mu (p_z - O_z)",
+                        -1.0, 1.0),
+        "friction": F("float", 0.8, "Coulomb friction of its contacts", 0.0, 2.0),
     },
     "push": {
         "start_s": F("float", 0.5, "start time", 0.0, 120.0),
@@ -182,7 +197,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
                        "The results do not depend on it", 0.0, 1000.0),
     },
 }
-ARRAY_TABLES = {"push"}
+# Further walls are in the simulation only (the planner plans for the [wall]; the planar arms
+# reach no other). `[[wall]]` (a list) is accepted too: its first entry is the [wall], the
+# others become [[extra_wall]] (at most MAX_EXTRA_WALLS: the simulation's bound).
+ARRAY_TABLES = {"push", "extra_wall"}
+MAX_EXTRA_WALLS = 3
 
 
 def _check_value(where: str, f: Field, v: Any) -> Any:
@@ -255,6 +274,7 @@ def expand(raw: dict) -> dict:
     for key in raw:
         if key not in SCHEMA:
             raise ConfigError(f"{key}: unknown table; known tables: {', '.join(SCHEMA)}")
+    raw = _walls_from_list(raw)
     out: dict[str, Any] = {}
     for name, fields in SCHEMA.items():
         if name in ARRAY_TABLES:
@@ -266,6 +286,9 @@ def expand(raw: dict) -> dict:
             out[name] = [_check_table(f"{name}[{i}]", t, fields) for i, t in enumerate(items)]
         else:
             out[name] = _check_table(name, raw.get(name, {}), fields)
+    if len(out["extra_wall"]) > MAX_EXTRA_WALLS:
+        raise ConfigError(f"extra_wall: {len(out['extra_wall'])} walls; at most "
+                          f"{MAX_EXTRA_WALLS} besides [wall]")
     for i, p in enumerate(out["push"]):
         if p["start_s"] >= out["trial"]["duration_s"]:
             raise ConfigError(f"push[{i}].start_s: {p['start_s']} is after the end of the trial "
@@ -293,6 +316,31 @@ def expand(raw: dict) -> dict:
     if out["stiffness"]["k_qi_min"] >= out["stiffness"]["k_qi_max"]:
         raise ConfigError("stiffness.k_qi_min: must be below stiffness.k_qi_max "
                           f"({out['stiffness']['k_qi_max']})")
+    return out
+
+
+def _walls_from_list(raw: dict) -> dict:
+    """`[[wall]]` given as a list: the first is the [wall], the others [[extra_wall]]."""
+    walls = raw.get("wall")
+    if not isinstance(walls, list):
+        return raw
+    if not walls:
+        raise ConfigError("wall: an empty [[wall]] list; give one [wall] table, or none")
+    extra_fields = SCHEMA["extra_wall"]
+    out = dict(raw)
+    out["wall"] = walls[0]
+    extra = []
+    for i, w in enumerate(walls[1:], start=1):
+        if not isinstance(w, dict):
+            raise ConfigError(f"wall[{i}]: expected a table, got {w!r}")
+        for key in w:
+            if key not in extra_fields:
+                raise ConfigError(f"wall[{i}].{key}: not a key of a further wall (only the first "
+                                  f"[[wall]] is the robot's: belief, presence); known keys: "
+                                  f"{', '.join(extra_fields)}")
+        extra.append(w)
+    given = raw.get("extra_wall", [])
+    out["extra_wall"] = extra + (given if isinstance(given, list) else [given])
     return out
 
 

@@ -79,8 +79,13 @@ def sim_args(cfg: dict) -> list[str]:
     if w["present"]:
         a += ["--wall-distance", repr(w["distance_m"]), "--wall-incline", repr(w["incline_mu"]),
               "--wall-friction", repr(w["friction"])]
+        if w["yaw_deg"] != 0:
+            a += ["--wall-yaw", repr(w["yaw_deg"])]
     else:
         a += ["--no-wall", "--wall-distance", repr(w["distance_m"])]
+    for e in cfg["extra_wall"]:
+        a += ["--extra-wall", f"distance={e['distance_m']!r},yaw_deg={e['yaw_deg']!r},"
+                              f"incline={e['incline_mu']!r},friction={e['friction']!r}"]
     for p in cfg["push"]:
         d = p["direction"]
         a += ["--push", ",".join([repr(p["start_s"]), repr(p["duration_s"]), repr(p["force_n"]),
@@ -153,7 +158,8 @@ def planner_command(cfg: dict, url: str, out: Path) -> list[str]:
     return ([str(bin_dir() / "wb-planner"), "--lcm-url", url, "--bus", "vcan0", "--summary",
              str(out / "logs" / PLANNER_SUMMARY),
              "--wall-distance", repr(cfg["wall"]["distance_m"]),
-             "--wall-incline", repr(cfg["wall"]["incline_mu"])] + planner_args(cfg)
+             "--wall-incline", repr(cfg["wall"]["incline_mu"]),
+             "--wall-yaw", repr(cfg["wall"]["yaw_deg"])] + planner_args(cfg)
             + fault_args(cfg) + planner_fault_args(cfg))
 
 
@@ -177,6 +183,7 @@ OPTION_FIELDS = {
     "--duration": "trial.duration_s", "--seed": "trial.seed", "--state-rate": "sim.state_rate_hz",
     "--stop-after-fall": "trial.stop_after_fall_s", "--wall-distance": "wall.distance_m",
     "--wall-incline": "wall.incline_mu", "--wall-friction": "wall.friction",
+    "--wall-yaw": "wall.yaw_deg", "--extra-wall": "extra_wall",
     "--push": "push", "--max-speed": "sim.max_speed", "--x-star": "trigger.x_star_m",
     "--com-height": "trigger.com_height_m", "--debounce": "trigger.debounce_s",
     "--kcd": "stiffness.kcd", "--k-qf": "stiffness.k_qf", "--k-qi-max": "stiffness.k_qi_max",

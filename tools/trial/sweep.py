@@ -100,6 +100,11 @@ CSV_FIELDS = ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms", "fell", "fa
               "contact_left_s", "wall_time_s", "error")
 
 
+# What a result carries of its task (the polar sweep adds the wall's yaw and the push's angle).
+TASK_IDENTITY = ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms", "strategy",
+                 "wall_yaw_deg", "off_normal_deg")
+
+
 class UsageError(ValueError):
     """A bad option: exit status 2, the message names the option."""
 
@@ -132,6 +137,30 @@ def parse_int(text: str, option: str) -> int:
     if not INTEGER.fullmatch(text.strip()):
         raise UsageError(f"{option}: {text!r} is not a whole number >= 0")
     return int(text)
+
+
+def parse_max_trials(text: str) -> int:
+    cap = parse_int(text, "--max-trials")
+    if not 2 <= cap <= MAX_TRIALS_CEILING:
+        raise UsageError(f"--max-trials: {cap} is not in 2..{MAX_TRIALS_CEILING:,} (every "
+                         "trial is planned in memory before the first runs)")
+    return cap
+
+
+def parse_jobs(text: str) -> int:
+    jobs = parse_int(text, "--jobs")
+    cpus = os.cpu_count() or 1
+    if not 1 <= jobs <= JOBS_PER_CPU * cpus:
+        raise UsageError(f"--jobs: {jobs} is not in 1..{JOBS_PER_CPU * cpus} ({JOBS_PER_CPU} "
+                         f"x the {cpus} CPUs: each job is a wb-sim process)")
+    return jobs
+
+
+def parse_timeout(text: str) -> float:
+    timeout = parse_number(text, "--timeout")
+    if not 0 < timeout <= MAX_TIMEOUT_S:
+        raise UsageError(f"--timeout: {timeout:g} s is not in (0, {MAX_TIMEOUT_S:g}]")
+    return timeout
 
 
 def _count(n: float) -> str:
@@ -222,19 +251,39 @@ def _option_of(msg: str) -> str:
     return "--base"
 
 
+def push_direction(wall_yaw_deg: float, off_normal_deg: float) -> list[float]:
+    """The horizontal push direction at off_normal_deg from the wall's normal (positive toward
+    the robot's left), for a wall whose normal is at wall_yaw_deg from +x (config wall.yaw_deg).
+    [1, 0, 0] exactly for 0 and 0."""
+    if wall_yaw_deg == 0 and off_normal_deg == 0:
+        return [1.0, 0.0, 0.0]
+    a = math.radians(wall_yaw_deg + off_normal_deg)
+    return [math.cos(a), math.sin(a), 0.0]
+
+
 def make_config(base: dict, wall: float, x_star: float, impulse: float, push_s: float,
-                arms: bool, duration: float | None, point: str = "both_shoulders") -> dict:
+                arms: bool, duration: float | None, point: str = "both_shoulders",
+                wall_yaw_deg: float | None = None, off_normal_deg: float | None = None) -> dict:
     """The expanded config of one trial (ConfigError if out of the schema). `base` is the
-    expanded base config (config.load: expanding it again changes nothing)."""
+    expanded base config (config.load: expanding it again changes nothing). By default the
+    base's wall and a push along +x (the paper's); with wall_yaw_deg or off_normal_deg (the
+    polar sweep) the wall turned wall_yaw_deg (None: the base's yaw) and a horizontal push
+    off_normal_deg from its normal (push_direction)."""
     raw = copy.deepcopy(base)
     raw.setdefault("trial", {})
     if duration is not None:
         raw["trial"]["duration_s"] = duration
     raw.setdefault("wall", {})["distance_m"] = wall
+    direction = [1.0, 0.0, 0.0]
+    if wall_yaw_deg is not None or off_normal_deg is not None:
+        if wall_yaw_deg is not None:
+            raw["wall"]["yaw_deg"] = wall_yaw_deg
+        direction = push_direction(raw["wall"].get("yaw_deg", 0.0), off_normal_deg or 0.0)
     raw.setdefault("trigger", {})["x_star_m"] = x_star
     raw.setdefault("arms", {})["enabled"] = arms
     raw["push"] = [{"start_s": PUSH_START_S, "duration_s": push_s,
-                    "force_n": impulse / push_s, "direction": [1.0, 0.0, 0.0],
+                    "force_n": impulse / push_s,
+                    "direction": direction,
                     "point": point}]
     return trial_config.expand(raw)
 
@@ -290,9 +339,10 @@ def check_walls(tasks: list[dict]) -> None:
     as x* < L). UsageError naming the option for a refusal, CheckFailed otherwise."""
     seen = set()
     for t in tasks:
-        if t["wall_m"] in seen:
+        key = (t["wall_m"], t.get("wall_yaw_deg"))  # the polar sweep turns the wall too
+        if key in seen:
             continue
-        seen.add(t["wall_m"])
+        seen.add(key)
         argv = sim_argv(t, Path(tempfile.gettempdir()) / "wb-sweep-check.json") + ["--check"]
         try:
             r = subprocess.run(argv, capture_output=True, text=True, stdin=subprocess.DEVNULL,
@@ -319,8 +369,7 @@ def run_trial(task: dict) -> dict:
     Self-contained (runs in a pool process or a Dask worker): never raises for a failed trial,
     it returns the error."""
     t0 = time.monotonic()
-    out = {k: task[k] for k in ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms",
-                                "strategy")}
+    out = {k: task[k] for k in TASK_IDENTITY if k in task}
     out.update(fell=None, fall_reason=None, fall_time_s=None, max_torso_pitch_rad=None,
                max_pelvis_pitch_rad=None, max_lean_rad=None,
                trigger_time_s=None, contact_right_s=None, contact_left_s=None, error=None)
@@ -466,8 +515,7 @@ def _result_of(fut, task) -> dict:
     try:
         return fut.result()
     except Exception as e:  # noqa: BLE001 (a crashed worker, a lost Dask task)
-        r = {k: task[k] for k in ("wall_m", "x_star_m", "impulse_Ns", "force_N", "arms",
-                                  "strategy")}
+        r = {k: task[k] for k in TASK_IDENTITY if k in task}
         r.update(fell=None, error=f"task failed: {type(e).__name__}: {e}", wall_time_s=None)
         return r
 
@@ -499,6 +547,24 @@ def trigger_accuracy(control: list[dict], arms: list[dict]) -> dict:
     return out
 
 
+def survival_stats(rs: list[dict]) -> dict:
+    """One strategy's trials of one case, sorted by impulse: the largest survived impulse
+    (every J' <= J survived), the plain maximum survived, the first fall, counts."""
+    largest = None
+    for r in rs:
+        if not survived(r):
+            break
+        largest = r["impulse_Ns"]
+    ok = [r["impulse_Ns"] for r in rs if survived(r)]
+    return {
+        "largest_survived_Ns": largest,
+        "max_survived_Ns": max(ok) if ok else None,
+        "first_fell_Ns": next((r["impulse_Ns"] for r in rs if not survived(r)), None),
+        "survived": len(ok), "trials": len(rs),
+        "failed": sum(1 for r in rs if r.get("error") is not None),
+    }
+
+
 def summarize(results: list[dict], walls) -> dict:
     """Per L and strategy: the largest survived impulse (every J' <= J survived), the plain
     maximum survived, counts; and the ratio arms / control of the largest survived."""
@@ -508,19 +574,7 @@ def summarize(results: list[dict], walls) -> dict:
         for _, strat in STRATEGIES:
             rs = sorted((r for r in results if r["wall_m"] == L and r["strategy"] == strat),
                         key=lambda r: r["impulse_Ns"])
-            largest = None
-            for r in rs:
-                if not survived(r):
-                    break
-                largest = r["impulse_Ns"]
-            ok = [r["impulse_Ns"] for r in rs if survived(r)]
-            entry[strat] = {
-                "largest_survived_Ns": largest,
-                "max_survived_Ns": max(ok) if ok else None,
-                "first_fell_Ns": next((r["impulse_Ns"] for r in rs if not survived(r)), None),
-                "survived": len(ok), "trials": len(rs),
-                "failed": sum(1 for r in rs if r.get("error") is not None),
-            }
+            entry[strat] = survival_stats(rs)
             if rs:
                 entry["x_star_m"] = rs[0]["x_star_m"]
         entry["trigger"] = trigger_accuracy(
@@ -551,15 +605,20 @@ def result_line(e: dict) -> str:
                else ""))
 
 
-def write_csv(path: Path, results: list[dict]) -> None:
-    rows = sorted(results, key=lambda r: (r["wall_m"], r["impulse_Ns"], not r["arms"]))
+def write_rows(path: Path, rows: list[dict], fields) -> None:
+    """Results as CSV: None as '', booleans as 0/1 (read_csv reads them back)."""
     with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
         for r in rows:
             w.writerow({k: ("" if r.get(k) is None else
                             int(r[k]) if isinstance(r.get(k), bool) else r[k])
-                        for k in CSV_FIELDS})
+                        for k in fields})
+
+
+def write_csv(path: Path, results: list[dict]) -> None:
+    rows = sorted(results, key=lambda r: (r["wall_m"], r["impulse_Ns"], not r["arms"]))
+    write_rows(path, rows, CSV_FIELDS)
 
 
 def read_csv(path: Path) -> list[dict]:
@@ -720,10 +779,7 @@ def main(argv: list[str] | None = None) -> int:
     # ---- everything checked before anything runs or is created
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     try:
-        cap = parse_int(args.max_trials, "--max-trials")
-        if not 2 <= cap <= MAX_TRIALS_CEILING:
-            raise UsageError(f"--max-trials: {cap} is not in 2..{MAX_TRIALS_CEILING:,} (every "
-                             "trial is planned in memory before the first runs)")
+        cap = parse_max_trials(args.max_trials)
         walls = parse_walls(args.walls)
         if 2 * len(walls) > cap:
             raise plan_size_error("--walls", 2 * len(walls), f"{len(walls)} wall(s) x at least "
@@ -747,14 +803,8 @@ def main(argv: list[str] | None = None) -> int:
                 raise plan_size_error(
                     "--refine", n_trials + n_refine, f"the grid's {n_trials:,} and up to "
                     f"{n_refine:,} from --refine {refine:g} in gaps up to {gap:g} N s", cap)
-        jobs = parse_int(args.jobs, "--jobs")
-        cpus = os.cpu_count() or 1
-        if not 1 <= jobs <= JOBS_PER_CPU * cpus:
-            raise UsageError(f"--jobs: {jobs} is not in 1..{JOBS_PER_CPU * cpus} ({JOBS_PER_CPU} "
-                             f"x the {cpus} CPUs: each job is a wb-sim process)")
-        timeout = parse_number(args.timeout, "--timeout")
-        if not 0 < timeout <= MAX_TIMEOUT_S:
-            raise UsageError(f"--timeout: {timeout:g} s is not in (0, {MAX_TIMEOUT_S:g}]")
+        jobs = parse_jobs(args.jobs)
+        timeout = parse_timeout(args.timeout)
         connect_s = parse_number(args.connect_timeout, "--connect-timeout")
         if not 0 < connect_s <= 3600:
             raise UsageError(f"--connect-timeout: {connect_s:g} s is not in (0, 3600]")
@@ -892,11 +942,15 @@ def main(argv: list[str] | None = None) -> int:
     for e in per_wall.values():
         print(result_line(e))
     say(f"{len(results)} trials in {wall_s:.1f} s wall, {failed[0]} failed -> {out}")
+    return exit_status("sweep", rc, failed[0], "sweep.csv")
+
+
+def exit_status(prog: str, rc: int, failed: int, where: str) -> int:
+    """130 interrupted, 1 when some trial failed (said on stderr), else 0."""
     if rc:
         return rc
-    if failed[0]:
-        print(f"sweep: {failed[0]} trial(s) FAILED (their errors are in sweep.csv)",
-              file=sys.stderr)
+    if failed:
+        print(f"{prog}: {failed} trial(s) FAILED (their errors are in {where})", file=sys.stderr)
         return 1
     return 0
 

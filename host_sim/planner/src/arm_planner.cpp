@@ -32,7 +32,11 @@ bool stiffness_mode_from_name(const std::string& name, StiffnessMode* m) {
 
 ArmPlanner::ArmPlanner(const ArmPlannerConfig& cfg)
     : cfg_(cfg),
-      trigger_(trigger_threshold(cfg.wall_distance, cfg.x_star, cfg.com_height), cfg.debounce_s) {}
+      trigger_(trigger_threshold(cfg.wall_distance, cfg.x_star, cfg.com_height), cfg.debounce_s) {
+  const WallPlaneSpec wall{cfg.wall_distance, cfg.wall_mu, cfg.wall_yaw};
+  for (int arm = 0; arm < 2; ++arm)
+    faces_[arm] = sagittal_wall_line(wall, cfg.shoulder_y[arm], &standing_[arm]);
+}
 
 const ContactAlpha* ArmPlanner::contact(int arm) const {
   return contact_.empty() ? nullptr : &contact_.at(arm);
@@ -60,8 +64,9 @@ Problem ArmPlanner::problem_for(const WallMotion& w, const Vec2& from_urdf) cons
   p.has_approach = cfg_.approach_clear;
   p.approach_from = paper_from_urdf(from_urdf, p.urdf);
   // The line the hand's center must reach: the wall moved toward the shoulder by the sphere's
-  // radius along its normal (x = mu z + rho has unit normal (1, -mu) / sqrt(1 + mu^2)).
-  p.rho = w.rho - cfg_.hand_radius * std::sqrt(1 + w.mu * w.mu);
+  // radius along its normal (x = mu z + rho has unit normal (1, -mu) / sqrt(1 + mu^2)), in the
+  // arm's plane r / |n_2| for a wall turned away from it (sagittal_wall.hpp).
+  p.rho = w.rho - cfg_.hand_radius / w.normal_in_plane * std::sqrt(1 + w.mu * w.mu);
   p.mu = w.mu;
   // eq. 15 for a forward reach: URDF shoulder pitch <= reach_shoulder_max (the map reverses the
   // sense: the paper's q1 lower bound)
@@ -77,9 +82,7 @@ Problem ArmPlanner::problem_for(const WallMotion& w, const Vec2& from_urdf) cons
 Result ArmPlanner::plan(int arm, const PlannerInput& in, WallMotion* used) const {
   SolveOptions o;
   o.method = cfg_.method;
-  WallMotion now;  // the wall as the robot knows it standing (rho = L, mu)
-  now.rho = cfg_.wall_distance;
-  now.mu = cfg_.wall_mu;
+  WallMotion now = standing_[arm];  // the wall as the robot knows it standing (rho = L, mu)
   const bool estimated = in.wall_estimated && cfg_.reach_wall == ReachWall::kEstimated;
   if (estimated) now = in.wall[arm];
   // The wall expected when the hand arrives: the reach time depends on the posture, which
@@ -116,6 +119,17 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
   cp.hand_radius = cfg_.hand_radius;
   contact_.clear();
   for (int arm = 0; arm < 2; ++arm) {
+    if (!faces_[arm]) {
+      // no line to plan for: the arm stays at rest (update), its contact never starts
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "%s arm: the wall (yaw %.1f deg) is parallel to the arm's sagittal plane, "
+                    "which the planar arm cannot leave: it stays at rest",
+                    arm == 0 ? "right" : "left", cfg_.wall_yaw * 180 / M_PI);
+      events_.push_back({t, "optimization", buf, arm});
+      contact_.emplace_back(coman_arm(), Mat2::Identity(), cfg_.k_cd, 1e3, 0.0, ap, cp);
+      continue;
+    }
     result_[arm] = plan(arm, in, &planned_wall_[arm]);
     first_[arm] = result_[arm];
     plans_[arm] = 1;
@@ -128,8 +142,10 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
     plan_log_.push_back({t, arm, 0, reach_time(in.arm_angles[arm], result_[arm]),
                          planned_wall_[arm], result_[arm]});
     const Problem p = problem_for(planned_wall_[arm], in.arm_angles[arm]);
-    contact_.emplace_back(p.arm, result_[arm].k_c, cfg_.k_cd, cfg_.wall_distance, cfg_.wall_mu,
-                          ap, cp);
+    ContactParams arm_cp = cp;
+    arm_cp.hand_radius = cp.hand_radius / standing_[arm].normal_in_plane;  // in the arm's plane
+    contact_.emplace_back(p.arm, result_[arm].k_c, cfg_.k_cd, standing_[arm].rho,
+                          standing_[arm].mu, ap, arm_cp);
     contact_.back().set_target(result_[arm].hand, result_[arm].q_urdf);
   }
 }
@@ -168,7 +184,7 @@ PlannerOutput ArmPlanner::update(double t, const PlannerInput& in) {
   }
   for (int arm = 0; arm < 2; ++arm) {
     auto& j = out.joint[arm];
-    if (!trigger_.fired() || !cfg_.arms_enabled || contact_.empty()) {
+    if (!trigger_.fired() || !cfg_.arms_enabled || contact_.empty() || !faces_[arm]) {
       for (int k = 0; k < 2; ++k) {
         j[k] = {cfg_.rest[k], cfg_.rest_k_qi, cfg_.damping_c, cfg_.tau_cap};
       }

@@ -55,6 +55,7 @@ LeanEstimator::LeanEstimator(const LeanEstimatorConfig& c) : c_(c) {
     }
     shoulder_joint_ = {need_joint(model_, "RShSag"), need_joint(model_, "LShSag")};
     wrist_ = {model_.frame("r_wrist"), model_.frame("l_wrist")};
+    wall_h_ = Eigen::Vector3d(std::cos(c.wall_yaw), std::sin(c.wall_yaw), 0);
     torso_ = model_.body_index("DWYTorso");
     if (torso_ < 0) throw std::runtime_error("lean estimator: model has no DWYTorso");
 }
@@ -143,11 +144,12 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
     e.com = com;
     e.shoulder = mid;
     e.omega0 = std::sqrt(c_.gravity / std::max(com.z() - floor_z, 0.05));
-    e.capture_point = com.x() + e.com_velocity.x() / e.omega0;
+    // eq. 1 along the wall's normal n_h: the travel toward the wall in the floor plane
+    e.capture_point = wall_h_.dot(com + e.com_velocity / e.omega0);
     double x = e.capture_point;
-    if (c_.source == LeanSource::kCom) x = com.x();
+    if (c_.source == LeanSource::kCom) x = wall_h_.dot(com);
     if (c_.source == LeanSource::kShoulderCapture)
-        x = mid.x() + e.shoulder_velocity.x() / e.omega0;
+        x = wall_h_.dot(mid + e.shoulder_velocity / e.omega0);
     if (!primed_) travel0_ = x;
     e.travel = x - travel0_;
     e.theta = std::atan(e.travel / c_.com_height);  // eq. 1: the lean of the LIPM
@@ -158,17 +160,22 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
     e.torso_pitch = sim::body_pitch(torso);
     const Eigen::Vector3d xs = torso.col(0), zs = torso.col(2);
     if (!primed_) {
-        // The wall: x = mu z + rho in the sagittal frame of the start shoulder axis (midpoint of
-        // both), as the simulation and eq. 14 define it; normal toward the robot.
+        // The wall: n_h . (p - s0) = rho + mu (p_z - s0_z) around the start shoulder axes'
+        // midpoint s0, as the simulation defines it (yaw 0: x = mu z + rho of eq. 14); unit
+        // normal toward the robot.
         const Eigen::Vector3d s0 = 0.5 * (shoulder[0] + shoulder[1]);
         const double k = std::sqrt(1 + c_.wall_mu * c_.wall_mu);
-        wall_n_ = Eigen::Vector3d(-1 / k, 0, c_.wall_mu / k);
-        wall_d_ = wall_n_.dot(s0 + Eigen::Vector3d(c_.wall_distance, 0, 0));
+        wall_n_ = (Eigen::Vector3d(0, 0, c_.wall_mu) - wall_h_) / k;
+        wall_d_ = wall_n_.dot(s0 + c_.wall_distance * wall_h_);
     }
     for (int a = 0; a < 2; ++a) {
         // Points s + X xs + Z zs of the arm's plane on the wall: X (n.xs) + Z (n.zs) = d - n.s.
         const double nx = wall_n_.dot(xs), nz = wall_n_.dot(zs);
         planner::WallMotion& w = e.wall[a];
+        w.normal_in_plane = std::hypot(nx, nz);
+        // a wall parallel to the arm's plane has no line in it (sagittal_wall.hpp): the last
+        // one stays, and the planner does not plan that arm for it
+        if (!(std::fabs(nx) > 1e-9)) continue;
         const double rho = (wall_d_ - wall_n_.dot(shoulder[a])) / nx;
         const double mu = -nz / nx;
         if (primed_ && dt > 0) {

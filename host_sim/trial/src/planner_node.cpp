@@ -30,6 +30,7 @@ LeanEstimatorConfig lean_config(const PlannerNodeConfig& c) {
   e.model_path = c.model_path;
   e.wall_distance = c.arm.wall_distance;
   e.wall_mu = c.arm.wall_mu;
+  e.wall_yaw = c.arm.wall_yaw;
   e.com_height = c.arm.com_height;
   e.source = c.lean_source;
   return e;
@@ -224,8 +225,10 @@ void PlannerNode::on_state(const wallbrace::robot_state_t& s) {
   // the wall's force acts on the hand sphere where it touches: its radius along the normal
   std::array<Eigen::Vector2d, 2> touch;
   for (int arm = 0; arm < 2; ++arm) {
+    // (in the arm's plane: the radius along the plane's normal projected on it, r n_2)
     const double mu = est.wall[arm].mu;
-    touch[arm] = cfg_.arm.hand_radius * Eigen::Vector2d(1, -mu) / std::sqrt(1 + mu * mu);
+    touch[arm] = cfg_.arm.hand_radius * est.wall[arm].normal_in_plane *
+                 Eigen::Vector2d(1, -mu) / std::sqrt(1 + mu * mu);
   }
   force_ = hand_force_.estimate(lean_.link_poses(), lean_.torso_rotation(), tau_s, qd, tl_t,
                                est.shoulder_acceleration, touch);

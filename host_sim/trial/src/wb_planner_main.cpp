@@ -75,6 +75,11 @@ int main(int argc, char** argv) {
         });
     wb::trial::add_number(app, "--wall-distance", &cfg.arm.wall_distance, "L = rho of eq. 13 [m]");
     wb::trial::add_number(app, "--wall-incline", &cfg.arm.wall_mu, "mu of the wall line");
+    double wall_yaw_deg = 0;
+    wb::trial::add_number(app, "--wall-yaw", &wall_yaw_deg,
+                          "the wall's yaw: its normal turned about +z from +x, toward the left "
+                          "[deg] (host_sim/planner sagittal_wall.hpp)")
+        ->check(wb::trial::number_in(-90.0, 90.0));
     wb::trial::add_number(app, "--idle-timeout", &idle_timeout,
                           "give up after S wall seconds without a state [s]")
         ->check(wb::trial::number_in(0.0, 86400.0, true));
@@ -92,6 +97,7 @@ int main(int argc, char** argv) {
     wb::trial::FrameLoss frame_loss;
     wb::trial::add_frame_loss_options(app, &frame_loss);
     wb::trial::parse_or_exit(app, argc, argv);
+    cfg.arm.wall_yaw = wall_yaw_deg * M_PI / 180;
     try {  // the same checks for a run and for --check
         wb::trial::check_planner_config(cfg);
     } catch (const std::invalid_argument& e) {

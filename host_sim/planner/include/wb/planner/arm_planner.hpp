@@ -37,6 +37,7 @@
 #include "wb/planner/contact_alpha.hpp"
 #include "wb/planner/impact.hpp"
 #include "wb/planner/problem.hpp"
+#include "wb/planner/sagittal_wall.hpp"
 #include "wb/planner/trigger.hpp"
 #include "wb/planner/wall_motion.hpp"
 
@@ -55,6 +56,13 @@ bool stiffness_mode_from_name(const std::string& name, StiffnessMode* m);
 struct ArmPlannerConfig {
     double wall_distance = 0.30;  // L [m] (shoulder frame, initial stance)
     double wall_mu = 0.0;
+    // The wall's yaw [rad] (sagittal_wall.hpp): L is then measured along its normal from the
+    // midpoint of the shoulder axes, eq. 1 along that normal, and each arm plans for the wall's
+    // line in its own sagittal plane. An arm whose plane is parallel to the wall stays at rest.
+    double wall_yaw = 0.0;
+    // Each shoulder pitch axis's lateral offset from the midpoint [m]: the 2013 URDF's RShSag /
+    // LShSag origins (y = -/+0.0825 m in DWYTorso).
+    std::array<double, 2> shoulder_y{{-0.0825, 0.0825}};
     double x_star = 0.15;         // eq. 1
     double com_height = 0.39;     // eq. 1
     double debounce_s = 0.01;
@@ -147,6 +155,10 @@ class ArmPlanner {
   PlannerOutput update(double t, double lean, const std::array<Vec2, 2>& arm_angles);
 
   bool triggered() const { return trigger_.fired(); }
+  // Whether an arm can touch the wall at all (its sagittal plane not parallel to it), and the
+  // wall's line in that plane as the robot knows it standing (sagittal_wall.hpp).
+  bool faces_wall(int arm) const { return faces_.at(arm); }
+  const WallMotion& standing_wall(int arm) const { return standing_.at(arm); }
   // The plan in force for an arm (the latest re-plan), the first one (at the trigger), the wall
   // it was made for (rho, mu in the shoulder frame, the hand's center line), and how many plans.
   const Result& optimization(int arm) const { return result_.at(arm); }
@@ -179,6 +191,8 @@ class ArmPlanner {
 
   ArmPlannerConfig cfg_;
   FallTrigger trigger_;
+  std::array<WallMotion, 2> standing_{};
+  std::array<bool, 2> faces_{{true, true}};
   std::array<Result, 2> result_{}, first_{};
   std::array<WallMotion, 2> planned_wall_{};
   std::array<int, 2> plans_{{0, 0}};

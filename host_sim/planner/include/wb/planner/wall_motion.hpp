@@ -9,6 +9,10 @@ namespace wb::planner {
 struct WallMotion {
     double rho = 0.30, mu = 0;       // now
     double rho_rate = 0, rho_accel = 0, mu_rate = 0;
+    // |n_2|: the length of the wall plane's unit normal projected on the arm's plane (1 for a
+    // wall square to it; sagittal_wall.hpp). A distance d to the line in the arm's plane is
+    // d |n_2| to the plane: the hand sphere of radius r touches it r / |n_2| off the line.
+    double normal_in_plane = 1;
     // The line expected `ahead` seconds from now: second order in rho, first order in mu.
     WallMotion predicted(double ahead) const {
         WallMotion w = *this;

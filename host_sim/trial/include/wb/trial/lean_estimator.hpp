@@ -11,10 +11,12 @@
 // accelerations are backward differences through first-order low-passes.
 //
 // What it gives the planner:
-//   - the lean of eq. 1: theta = atan(x / h), x the horizontal travel of the capture point
+//   - the lean of eq. 1: theta = atan(x / h), x the horizontal travel toward the wall (along the
+//     wall's horizontal normal n_h, in the floor plane) of the capture point
 //     xi = x_com + x_com' / omega0 (omega0 = sqrt(g / z_com), the linear inverted pendulum of the
 //     paper's Sec. II) from its start value, or of the CoM alone (LeanSource), h the constant CoM
-//     height of eq. 1;
+//     height of eq. 1; for a wall square to +x this is the forward travel, for a wall at the
+//     robot's side the lateral one;
 //   - per arm, the wall line x = mu z + rho in that shoulder's sagittal frame (the torso's axes:
 //     the frame of eq. 13), now and its rates, to predict it at the moment the hand will arrive.
 #pragma once
@@ -41,6 +43,9 @@ struct LeanEstimatorConfig {
     std::string model_path;          // URDF (empty: the packaged 2013 model)
     double wall_distance = 0.30;     // L: wall line x = mu z + rho in the start shoulder frame
     double wall_mu = 0.0;
+    // The wall's yaw [rad]: the plane of host_sim/planner sagittal_wall.hpp (L along its
+    // horizontal normal from the midpoint of the shoulder axes; 0: square to +x, eq. 13).
+    double wall_yaw = 0.0;
     double com_height = 0.39;        // h of eq. 1 (paper), only for theta = atan(x / h)
     LeanSource source = LeanSource::kCapturePoint;
     double gravity = 9.81;
@@ -64,8 +69,9 @@ struct LeanEstimate {
     Eigen::Vector3d shoulder_velocity = Eigen::Vector3d::Zero();
     Eigen::Vector3d shoulder_acceleration = Eigen::Vector3d::Zero();  // the arms' base
     double omega0 = 0;               // sqrt(g / z_com) [1/s]
-    double capture_point = 0;        // xi, world x [m]
-    double travel = 0;               // x of eq. 1: xi (or x_com) minus its start value [m]
+    double capture_point = 0;        // xi along the wall's normal n_h (world x for yaw 0) [m]
+    double travel = 0;               // x of eq. 1: xi (or x_com) minus its start value, along
+                                     // n_h [m]
     double theta = 0;                // atan(travel / h) [rad]
     double torso_pitch = 0;          // from the IMU and the waist encoder [rad]
     std::array<planner::WallMotion, 2> wall;  // per arm: 0 right, 1 left
@@ -104,6 +110,7 @@ private:
     std::array<sim::Frame, 2> wrist_;  // the hands (r_wrist, l_wrist)
     int torso_ = -1;
     Eigen::Vector3d wall_n_ = Eigen::Vector3d::Zero();
+    Eigen::Vector3d wall_h_ = Eigen::Vector3d::UnitX();  // n_h: horizontal, toward the wall
     double wall_d_ = 0;
     double travel0_ = 0;
     LeanEstimate e_;
