@@ -214,7 +214,7 @@ int main() {
         for (int k = 0; k < 10; ++k) (void)pl.update(k * 0.005, 0.40, hanging);
         CHECK(pl.triggered());
         CHECK_NEAR(pl.standing_wall(0).rho - pl.standing_wall(1).rho,
-                   2 * 0.0825 * std::tan(cfg.wall_yaw), 1e-12);
+                   2 * 0.1558 * std::tan(cfg.wall_yaw), 1e-12);
         for (int arm = 0; arm < 2; ++arm) {
             CHECK(pl.faces_wall(arm));
             const Result& r = pl.optimization(arm);

@@ -54,6 +54,7 @@ LeanEstimator::LeanEstimator(const LeanEstimatorConfig& c) : c_(c) {
         soles_[i].pose = f.pose;
     }
     shoulder_joint_ = {need_joint(model_, "RShSag"), need_joint(model_, "LShSag")};
+    arm_plane_joint_ = {need_joint(model_, "RShLat"), need_joint(model_, "LShLat")};
     wrist_ = {model_.frame("r_wrist"), model_.frame("l_wrist")};
     wall_h_ = Eigen::Vector3d(std::cos(c.wall_yaw), std::sin(c.wall_yaw), 0);
     torso_ = model_.body_index("DWYTorso");
@@ -176,7 +177,11 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
         // a wall parallel to the arm's plane has no line in it (sagittal_wall.hpp): the last
         // one stays, and the planner does not plan that arm for it
         if (!(std::fabs(nx) > 1e-9)) continue;
-        const double rho = (wall_d_ - wall_n_.dot(shoulder[a])) / nx;
+        // in the arm's plane, through its shoulder roll joint (the frame's origin: the pitch
+        // axis, which passes through it): the hand's plane when the roll is at 0
+        const Eigen::Vector3d plane_point =
+            pelvis + fk[model_.joints()[arm_plane_joint_[a]].child].translation();
+        const double rho = (wall_d_ - wall_n_.dot(plane_point)) / nx;
         const double mu = -nz / nx;
         if (primed_ && dt > 0) {
             const double av = lowpass(c_.velocity_hz, dt), aa = lowpass(c_.acceleration_hz, dt);

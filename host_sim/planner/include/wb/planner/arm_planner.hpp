@@ -60,9 +60,11 @@ struct ArmPlannerConfig {
     // midpoint of the shoulder axes, eq. 1 along that normal, and each arm plans for the wall's
     // line in its own sagittal plane. An arm whose plane is parallel to the wall stays at rest.
     double wall_yaw = 0.0;
-    // Each shoulder pitch axis's lateral offset from the midpoint [m]: the 2013 URDF's RShSag /
-    // LShSag origins (y = -/+0.0825 m in DWYTorso).
-    std::array<double, 2> shoulder_y{{-0.0825, 0.0825}};
+    // Each arm's sagittal plane, its lateral offset from the midpoint of the shoulder axes [m]:
+    // the plane the upper arm, elbow and wrist lie in (roll and yaw at 0), through the shoulder
+    // roll joint: the 2013 URDF's RShSag origin y = -0.0825 m in DWYTorso plus RShLat's
+    // y = -0.0733 m in RShp (the left arm mirrored).
+    std::array<double, 2> shoulder_y{{-0.1558, 0.1558}};
     double x_star = 0.15;         // eq. 1
     double com_height = 0.39;     // eq. 1
     double debounce_s = 0.01;

@@ -107,6 +107,7 @@ private:
     std::vector<int> joint_of_message_;  // message joint index -> model joint (-1: unknown)
     std::array<Sole, 2> soles_;
     std::array<int, 2> shoulder_joint_{};
+    std::array<int, 2> arm_plane_joint_{};  // RShLat, LShLat: each arm's sagittal plane
     std::array<sim::Frame, 2> wrist_;  // the hands (r_wrist, l_wrist)
     int torso_ = -1;
     Eigen::Vector3d wall_n_ = Eigen::Vector3d::Zero();
