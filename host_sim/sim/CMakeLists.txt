@@ -4,7 +4,7 @@
 #   sim-bench   sim seconds per wall second of a 5 s push trial, default vs old setting, JSON
 # Tests (ctest, tests/sim): sim_model, sim_freefall, sim_sea, sim_stand, sim_push, sim_solver,
 # sim_tree (TreeStep against dWorldStep), sim_friction (the friction fixed point where it stops
-# short), sim_lcm.
+# short), sim_walls (walls at any yaw, several walls), sim_lcm.
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
@@ -48,7 +48,7 @@ set_target_properties(sim-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 
 # Tests live in tests/sim (owned here, registered here: tests/CMakeLists.txt is the lead's).
 set(WB_SIM_TESTS ${WB_ROOT}/tests/sim)
-foreach(t model freefall sea stand push solver tree friction lcm)
+foreach(t model freefall sea stand push solver tree friction walls lcm)
   add_executable(test_sim_${t} ${WB_SIM_TESTS}/test_sim_${t}.cpp)
   target_include_directories(test_sim_${t} PRIVATE ${WB_ROOT}/tests/support)
   target_link_libraries(test_sim_${t} wb_sim)

@@ -17,7 +17,7 @@ target_include_directories(wb_cli PUBLIC include)
 target_link_libraries(wb_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_library(wb_trial STATIC src/hand_force.cpp src/lean_estimator.cpp src/lockstep.cpp src/lossy_bus.cpp src/planner_node.cpp
-            src/summary.cpp)
+            src/summary.cpp src/wall_spec.cpp)
 target_include_directories(wb_trial PUBLIC include)
 target_link_libraries(wb_trial PUBLIC wb_sim wb_host_can wb_planner wb_lcmtypes_cpp wb_cli)
 
@@ -34,6 +34,13 @@ target_include_directories(test_lossy_bus PRIVATE ${WB_ROOT}/tests/support)
 target_link_libraries(test_lossy_bus wb_trial)
 add_test(NAME trial_lossy_bus COMMAND test_lossy_bus)
 set_tests_properties(trial_lossy_bus PROPERTIES TIMEOUT 60 LABELS sim)
+
+# wb-sim's --extra-wall SPEC parser (wall_spec.hpp): good specs, every bad key named.
+add_executable(test_wall_spec ${WB_TRIAL_TESTS}/test_wall_spec.cpp)
+target_include_directories(test_wall_spec PRIVATE ${WB_ROOT}/tests/support)
+target_link_libraries(test_wall_spec wb_trial)
+add_test(NAME sim_wall_spec COMMAND test_wall_spec)
+set_tests_properties(sim_wall_spec PROPERTIES TIMEOUT 60 LABELS sim)
 
 add_executable(test_sim_lockstep ${WB_TRIAL_TESTS}/test_sim_lockstep.cpp)
 target_include_directories(test_sim_lockstep PRIVATE ${WB_ROOT}/tests/support)

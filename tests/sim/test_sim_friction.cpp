@@ -8,7 +8,7 @@
 // the right shoulder at 2.77-2.80 s; host_sim/sim/README.md "Friction"). The step is taken as
 // Simulator::Impl::world_step takes it (dWorldStep, the body restored before every re-solve), and
 // must end with every point inside its pyramid and with the forces it reports being the forces
-// that moved the body.
+// that moved the body. Also: points on two walls at once, each in its own wall's pyramid.
 #include <cmath>
 #include <cstdio>
 #include <ode/ode.h>
@@ -38,21 +38,25 @@ struct Result {
     double impulse = 0;              // |h f|, the scale of the above
 };
 
+// The free body of every scene: kMass, inertia kInertia about each axis.
+dBodyID test_body(dWorldID w) {
+    dBodyID b = dBodyCreate(w);
+    dMass m;
+    dMassSetZero(&m);
+    m.mass = kMass;
+    m.I[0] = m.I[5] = m.I[10] = kInertia;
+    dBodySetMass(b, &m);
+    return b;
+}
+
 Result step(const Scene& sc, bool lower) {
     Result res;
     dWorldID w = dWorldCreate();
     dWorldSetGravity(w, 0, 0, -9.81);
     {
         ContactConfig cc;
-        WallConfig wc;
-        wc.enabled = false;
-        ContactModel cm(w, cc, wc, Eigen::Vector3d::Zero(), kStep);
-        dBodyID b = dBodyCreate(w);
-        dMass m;
-        dMassSetZero(&m);
-        m.mass = kMass;
-        m.I[0] = m.I[5] = m.I[10] = kInertia;
-        dBodySetMass(b, &m);
+        ContactModel cm(w, cc, {}, Eigen::Vector3d::Zero(), kStep);  // the floor only
+        dBodyID b = test_body(w);
         const Eigen::Vector3d x0(0, 0, -sc.lead.z() + kRadius - kDepth);
         cm.add_sphere("lead", Part::RightFoot, b, Eigen::Isometry3d::Identity(), sc.lead, kRadius);
         cm.add_sphere("trail", Part::LeftFoot, b, Eigen::Isometry3d::Identity(), sc.trail, kRadius);
@@ -161,10 +165,94 @@ void without_lowering_outside() {
     CHECK(r.outside == r.forces.friction_violations);
 }
 
+// Points on two walls at once (a corner: wall 0 at x = 0.1 m, yaw 0, mu 0.8; wall 1 at
+// y = 0.1 m, yaw 90 deg, mu 0.3): a sphere driven into the corner and down slides on both. Each
+// point takes its own wall's friction and pyramid axes (t1 up the wall: world z for a vertical
+// wall; t2 = n x t1), the fixed point ends with both inside their pyramids and both sliding on
+// their face (max |f.t| within 2% of their own mu f.n), and the forces moved the body.
+void points_on_two_walls() {
+    dWorldID w = dWorldCreate();
+    dWorldSetGravity(w, 0, 0, -9.81);
+    {
+        WallConfig front, side;
+        front.distance = side.distance = 0.1;
+        front.friction = 0.8;
+        side.yaw = M_PI / 2;
+        side.friction = 0.3;
+        ContactModel cm(w, ContactConfig{}, {front, side}, Eigen::Vector3d::Zero(), kStep);
+        dBodyID b = test_body(w);
+        cm.add_sphere("ball", Part::RightHand, b, Eigen::Isometry3d::Identity(),
+                      Eigen::Vector3d::Zero(), kRadius);
+        const double c = 0.1 - kRadius + kDepth;  // kDepth inside both walls
+        const Eigen::Vector3d v0(0.2, 0.2, -0.3);
+        auto restore = [&] {
+            dBodySetPosition(b, c, c, 0.5);
+            const dQuaternion q = {1, 0, 0, 0};
+            dBodySetQuaternion(b, q);
+            dBodySetLinearVel(b, v0.x(), v0.y(), v0.z());
+            dBodySetAngularVel(b, 0, 0, 0);
+        };
+        restore();
+        cm.collide();
+        CHECK(cm.num_points() == 2);
+        int solves = 1;
+        for (;; ++solves) {
+            dWorldStep(w, kStep);
+            if (cm.friction_converged() || solves == kMaxFrictionSolves) break;
+            restore();
+            cm.use_solved_normals();
+        }
+        const int lowered = cm.lower_to_admissible([&] {
+            restore();
+            dWorldStep(w, kStep);
+        });
+        std::printf("  corner: %d solves, %d lowered\n", solves, lowered);
+        CHECK(cm.friction_converged());
+        CHECK(lowered == 0);
+        Eigen::Vector3d f = Eigen::Vector3d::Zero();
+        int seen[2] = {0, 0};
+        for (size_t i = 0; i < cm.num_points(); ++i) {
+            const ContactModel::PointRow pr = cm.point_row(i);
+            const int k = cm.point_wall(i);
+            CHECK(k == 0 || k == 1);
+            if (k != 0 && k != 1) continue;
+            ++seen[k];
+            CHECK(pr.mu == (k == 0 ? 0.8 : 0.3));
+            CHECK((pr.n - cm.wall(static_cast<size_t>(k)).normal).norm() < 1e-12);
+            CHECK((pr.t1 - Eigen::Vector3d::UnitZ()).norm() < 1e-12);
+            CHECK((pr.t2 - pr.n.cross(pr.t1)).norm() < 1e-12);
+            const dJointFeedback& fb = cm.point_feedback(i);
+            const Eigen::Vector3d fi(fb.f1[0], fb.f1[1], fb.f1[2]);
+            const double cap = pr.mu * fi.dot(pr.n);
+            const double ft = std::max(std::fabs(fi.dot(pr.t1)), std::fabs(fi.dot(pr.t2)));
+            std::printf("    wall %d: mu f.n %.6g N, max |f.t| %.6g N, f.t1 %.6g N\n", k, cap, ft,
+                        fi.dot(pr.t1));
+            CHECK(cap > 10);                     // pressed into the wall
+            CHECK_LE(ft, cap + 1e-6 + 1e-3 * cap);  // inside its own pyramid
+            CHECK(ft >= 0.98 * cap);              // sliding: on its face
+            CHECK(fi.dot(pr.t1) > 0);             // friction up the wall against the slide down
+            f += fi;
+        }
+        CHECK(seen[0] == 1 && seen[1] == 1);
+        const ContactForces cf = cm.forces();
+        CHECK(cf.friction_violations == 0);
+        const int hand = static_cast<int>(Part::RightHand);
+        CHECK(cf.by_wall_points[0][hand] == 1 && cf.by_wall_points[1][hand] == 1);
+        CHECK((cf.by_wall[0][hand] + cf.by_wall[1][hand] - cf.wall[hand]).norm() < 1e-12);
+        // The reported forces moved the body.
+        const dReal* v = dBodyGetLinearVel(b);
+        const Eigen::Vector3d dp = kMass * (Eigen::Vector3d(v[0], v[1], v[2]) - v0);
+        const Eigen::Vector3d gravity(0, 0, -9.81 * kMass);
+        CHECK_LE((dp - kStep * (f + gravity)).norm(), 1e-12 + 1e-9 * kStep * f.norm());
+    }
+    dWorldDestroy(w);
+}
+
 }  // namespace
 
 int main() {
     dInitODE2(0);
+    RUN(points_on_two_walls);
     RUN(coupled_points_oscillate);
     RUN(vanishing_normal);
     RUN(without_lowering_outside);

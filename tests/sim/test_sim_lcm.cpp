@@ -14,6 +14,7 @@
 #include <wallbrace/robot_state_t.hpp>
 #include <wallbrace/trial_config_t.hpp>
 #include <wallbrace_robot_state_t.h>
+#include <wallbrace_trial_config_t.h>
 
 #include "check.hpp"
 #include "wb/sim/state_publisher.hpp"
@@ -179,10 +180,75 @@ void event_log_holds_every_message() {
     CHECK(threw);
 }
 
+// The walls in WB_CONFIG (trial_config_t: wall_yaw, num_extra_walls, extra_walls[n][4] =
+// distance, yaw, incline, friction) round-trip exactly through LCM, decoded by the C++ and the
+// C bindings, and describe() lists every wall ([wall] with its yaw, one [[extra_wall]] each).
+void config_walls_round_trip() {
+    lcm::LCM lcm("memq://");
+    CHECK(lcm.good());
+    struct Got {
+        std::vector<wallbrace::trial_config_t> cpp;
+        std::vector<std::vector<double>> c_rows;  // per message: the C binding's flat rows
+        std::vector<double> c_yaw;
+    } got;
+    lcm.subscribeFunction("WB_CONFIG", +[](const lcm::ReceiveBuffer* rb, const std::string&,
+                                           const wallbrace::trial_config_t* m, Got* g) {
+        g->cpp.push_back(*m);
+        wallbrace_trial_config_t c{};
+        if (wallbrace_trial_config_t_decode(rb->data, 0, static_cast<int>(rb->data_size), &c) > 0) {
+            std::vector<double> rows;
+            for (int i = 0; i < c.num_extra_walls; ++i)
+                for (int k = 0; k < 4; ++k) rows.push_back(c.extra_walls[i][k]);
+            g->c_rows.push_back(rows);
+            g->c_yaw.push_back(c.wall_yaw);
+            wallbrace_trial_config_t_decode_cleanup(&c);
+        }
+    }, &got);
+    ScenarioConfig c;
+    c.wall.yaw = 0.5235987755982988;  // 30 deg
+    WallConfig side;
+    side.distance = 0.35;
+    side.yaw = 1.5707963267948966;  // 90 deg: the robot's left
+    side.friction = 0.5;
+    WallConfig back;
+    back.distance = 0.6;
+    back.yaw = -3.0;
+    back.incline = -0.1;
+    c.extra_walls = {side, back};
+    Simulator sim(c);
+    StatePublisher pub(lcm, c.publish_rate);
+    pub.publish_config(sim);
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    CHECK(got.cpp.size() == 1 && got.c_rows.size() == 1);
+    if (got.cpp.size() != 1 || got.c_rows.size() != 1) return;
+    const wallbrace::trial_config_t& m = got.cpp[0];
+    CHECK(m.wall_yaw == c.wall.yaw && got.c_yaw[0] == c.wall.yaw);
+    CHECK(m.num_extra_walls == 2);
+    CHECK(m.extra_walls.size() == 2);
+    const std::vector<double> want = {0.35, side.yaw, 0.0, 0.5, 0.6, -3.0, -0.1, 0.8};
+    std::vector<double> cpp_rows;
+    for (const auto& r : m.extra_walls) cpp_rows.insert(cpp_rows.end(), r.begin(), r.end());
+    CHECK(cpp_rows == want);
+    CHECK(got.c_rows[0] == want);
+    const std::string& t = m.config_text;
+    CHECK(t.find("[wall]\nenabled = true\ndistance = 0.29999999999999999\nincline = 0\n"
+                 "friction = 0.80000000000000004\nyaw = 0.52359877559829882\n") !=
+          std::string::npos);
+    size_t n = 0;
+    for (size_t at = t.find("[[extra_wall]]"); at != std::string::npos;
+         at = t.find("[[extra_wall]]", at + 1))
+        ++n;
+    CHECK(n == 2);
+    CHECK(t.find("distance = 0.59999999999999998\nincline = -0.10000000000000001\n"
+                 "friction = 0.80000000000000004\nyaw = -3\n") != std::string::npos);
+}
+
 }  // namespace
 
 int main() {
     RUN(memq_round_trip);
+    RUN(config_walls_round_trip);
     RUN(event_log_holds_every_message);
     return check::summary("sim_lcm");
 }

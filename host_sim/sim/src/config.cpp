@@ -38,9 +38,14 @@ std::string describe(const ScenarioConfig& c) {
       << "\ngravity = " << num(c.gravity) << "\nseed = " << c.seed
       << "\nfixed_base = " << (c.fixed_base ? "true" : "false")
       << "\npublish_rate = " << num(c.publish_rate) << "\n";
-    o << "[wall]\nenabled = " << (c.wall.enabled ? "true" : "false")
-      << "\ndistance = " << num(c.wall.distance) << "\nincline = " << num(c.wall.incline)
-      << "\nfriction = " << num(c.wall.friction) << "\n";
+    // Every wall: the primary as [wall], each further one as an [[extra_wall]] table.
+    auto wall = [&o](const char* header, const WallConfig& w) {
+        o << header << "\nenabled = " << (w.enabled ? "true" : "false")
+          << "\ndistance = " << num(w.distance) << "\nincline = " << num(w.incline)
+          << "\nfriction = " << num(w.friction) << "\nyaw = " << num(w.yaw) << "\n";
+    };
+    wall("[wall]", c.wall);
+    for (const WallConfig& w : c.extra_walls) wall("[[extra_wall]]", w);
     o << "[contact]\nstiffness = " << num(c.contact.stiffness)
       << "\ndamping = " << num(c.contact.damping)
       << "\nfloor_friction = " << num(c.contact.floor_friction)

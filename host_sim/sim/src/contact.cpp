@@ -2,6 +2,7 @@
 #include "wb/sim/contact.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "wb/sim/implicit_drive.hpp"
@@ -25,26 +26,74 @@ dSurfaceParameters surface(double mu, const ErpCfm& s) {
 
 }  // namespace
 
-WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& shoulder) {
+WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& origin) {
     const double s = std::sqrt(1 + w.incline * w.incline);
-    const Eigen::Vector3d n(-1 / s, 0, w.incline / s);
-    // A point on the wall: at shoulder height, rho ahead of the shoulder axis.
-    const Eigen::Vector3d p0 = shoulder + Eigen::Vector3d(w.distance, 0, 0);
+    const Eigen::Vector3d nh(std::cos(w.yaw), std::sin(w.yaw), 0);
+    // n = (mu z - n_h) / s, written so that yaw 0 gives exactly (-1/s, +0, mu/s), the
+    // pre-yaw wall's normal bit for bit (0 - 0 is +0; -n_h.y would be -0).
+    const Eigen::Vector3d n = (Eigen::Vector3d(0, 0, w.incline) - nh) / s;
+    // A point on the wall: at O's height, rho from O along n_h (the plane's definition at
+    // p_z = O_z).
+    const Eigen::Vector3d p0 = origin + w.distance * nh;
     return {n, n.dot(p0)};
 }
 
-ContactModel::ContactModel(dWorldID world, const ContactConfig& contact, const WallConfig& wall,
-                           const Eigen::Vector3d& shoulder, double step)
-    : world_(world), group_(dJointGroupCreate(0)), wall_(wall_plane(wall, shoulder)),
-      max_points_(contact.max_points) {
+std::vector<WallConfig> scenario_walls(const ScenarioConfig& c) {
+    std::vector<WallConfig> w{c.wall};
+    w.insert(w.end(), c.extra_walls.begin(), c.extra_walls.end());
+    return w;
+}
+
+std::string wall_name(size_t index) {
+    return index == 0 ? "wall" : "extra_walls[" + std::to_string(index - 1) + "]";
+}
+
+void check_walls(const ScenarioConfig& c) {
+    if (c.extra_walls.size() > static_cast<size_t>(kMaxExtraWalls))
+        throw std::invalid_argument("extra_walls: " + std::to_string(c.extra_walls.size()) +
+                                    " walls, at most " + std::to_string(kMaxExtraWalls));
+    const std::vector<WallConfig> walls = scenario_walls(c);
+    for (size_t k = 0; k < walls.size(); ++k) {
+        const WallConfig& w = walls[k];
+        if (k > 0 && !w.enabled)  // trial_config_t carries no flag for them
+            throw std::invalid_argument(wall_name(k) +
+                                        ".enabled: an extra wall is always there; leave it out");
+        if (!w.enabled) continue;
+        auto bad = [&](const char* field, double v, const char* range) {
+            char b[64];
+            std::snprintf(b, sizeof b, "%.17g", v);
+            throw std::invalid_argument(wall_name(k) + "." + field + ": " + b +
+                                        " is out of range; expected " + range);
+        };
+        if (!(std::isfinite(w.distance) && w.distance > 0)) bad("distance", w.distance, "> 0 [m]");
+        if (!(std::fabs(w.incline) <= 1)) bad("incline", w.incline, "in [-1, 1]");
+        if (!(w.friction >= 0 && w.friction <= 2)) bad("friction", w.friction, "in [0, 2]");
+        if (!(std::fabs(w.yaw) <= M_PI)) bad("yaw", w.yaw, "in [-pi, pi] [rad]");
+    }
+}
+
+ContactModel::ContactModel(dWorldID world, const ContactConfig& contact,
+                           const std::vector<WallConfig>& walls, const Eigen::Vector3d& origin,
+                           double step)
+    : world_(world), group_(dJointGroupCreate(0)), max_points_(contact.max_points) {
+    if (walls.size() > static_cast<size_t>(kMaxWalls))
+        throw std::invalid_argument("ContactModel: " + std::to_string(walls.size()) +
+                                    " walls, at most " + std::to_string(kMaxWalls));
     const ErpCfm s = erp_cfm(contact.stiffness, contact.damping, step);
-    floor_surface_ = surface(contact.floor_friction, s);
-    wall_surface_ = surface(wall.friction, s);
     floor_ = dCreatePlane(0, 0, 0, 1, 0);
-    if (wall.enabled)
-        wall_geom_ = dCreatePlane(0, wall_.normal.x(), wall_.normal.y(), wall_.normal.z(),
-                                  wall_.offset);
-    feedback_.resize(kMaxShapes * 2 * static_cast<size_t>(max_points_));
+    env_.push_back({floor_, Surface::Floor, -1, surface(contact.floor_friction, s)});
+    for (size_t k = 0; k < walls.size(); ++k) {
+        Wall w{wall_plane(walls[k], origin), nullptr};
+        if (walls[k].enabled) {
+            w.geom = dCreatePlane(0, w.plane.normal.x(), w.plane.normal.y(), w.plane.normal.z(),
+                                  w.plane.offset);
+            env_.push_back({w.geom, Surface::Wall, static_cast<int>(k),
+                            surface(walls[k].friction, s)});
+        }
+        walls_.push_back(w);
+    }
+    // Every shape touching every surface with all its points.
+    feedback_.resize(kMaxShapes * env_.size() * static_cast<size_t>(max_points_));
     records_.resize(feedback_.size());
     scratch_.resize(static_cast<size_t>(max_points_));
 }
@@ -52,8 +101,26 @@ ContactModel::ContactModel(dWorldID world, const ContactConfig& contact, const W
 ContactModel::~ContactModel() {
     dJointGroupDestroy(group_);
     for (const Shape& s : shapes_) dGeomDestroy(s.geom);
-    dGeomDestroy(floor_);
-    if (wall_geom_) dGeomDestroy(wall_geom_);
+    for (const Env& e : env_) dGeomDestroy(e.geom);
+}
+
+void ContactModel::check_clear_of_walls() const {
+    std::vector<dContactGeom> pts(static_cast<size_t>(max_points_));
+    for (const Env& e : env_) {
+        if (e.surface != Surface::Wall) continue;
+        for (const Shape& sh : shapes_) {
+            const int n = dCollide(sh.geom, e.geom, max_points_, pts.data(), sizeof(dContactGeom));
+            double depth = 0;
+            for (int i = 0; i < n; ++i) depth = std::max(depth, pts[i].depth);
+            if (depth > 0) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%.4g", depth);
+                throw std::invalid_argument(wall_name(static_cast<size_t>(e.wall)) +
+                                            " cuts the robot's initial stance: shape " + sh.name +
+                                            " is " + b + " m inside it");
+            }
+        }
+    }
 }
 
 void ContactModel::add(const std::string& name, Part part, dGeomID g, dBodyID body,
@@ -96,28 +163,25 @@ void ContactModel::collide() {
     redos_ = 0;
     lowered_ = 0;
     std::vector<dContactGeom>& pts = scratch_;
-    const struct {
-        dGeomID g;
-        Surface s;
-        double mu;
-    } env[2] = {{floor_, Surface::Floor, floor_surface_.mu}, {wall_geom_, Surface::Wall, wall_surface_.mu}};
     for (const Shape& sh : shapes_) {
-        for (const auto& e : env) {
-            if (!e.g) continue;
-            const int n = dCollide(sh.geom, e.g, max_points_, pts.data(), sizeof(dContactGeom));
+        for (size_t ei = 0; ei < env_.size(); ++ei) {
+            const Env& e = env_[ei];
+            const int n = dCollide(sh.geom, e.geom, max_points_, pts.data(), sizeof(dContactGeom));
             for (int i = 0; i < n; ++i) {
                 if (used_ >= feedback_.size()) throw std::runtime_error("contact storage full");
                 Record& r = records_[used_];
                 r.part = sh.part;
-                r.surface = e.s;
+                r.surface = e.surface;
+                r.env = static_cast<int>(ei);
                 r.body = dGeomGetBody(sh.geom);
                 r.geom = pts[i];
-                r.mu = e.mu;
+                r.mu = e.params.mu;
                 // dCollide(shape, plane): the normal is the plane's, pointing into the shape.
                 r.n = Eigen::Vector3d(pts[i].normal[0], pts[i].normal[1], pts[i].normal[2]);
-                // Pyramid axes: t1 = world z in the surface plane (up the wall) for the wall,
-                // world x for the floor; t2 = n x t1 as ODE builds it from fdir1.
-                const Eigen::Vector3d up = e.s == Surface::Wall ? Eigen::Vector3d::UnitZ()
+                // Pyramid axes: t1 = world z in the surface plane (up the wall, in the vertical
+                // plane of its normal) for a wall, world x for the floor; t2 = n x t1 as ODE
+                // builds it from fdir1. Each wall's points share its t1, t2.
+                const Eigen::Vector3d up = e.surface == Surface::Wall ? Eigen::Vector3d::UnitZ()
                                                                  : Eigen::Vector3d::UnitX();
                 r.t1 = (up - up.dot(r.n) * r.n).normalized();
                 r.t2 = r.n.cross(r.t1);
@@ -131,8 +195,7 @@ void ContactModel::collide() {
 
 void ContactModel::create_joint(size_t i) {
     const Record& r = records_[i];
-    const dSurfaceParameters& base =
-        r.surface == Surface::Floor ? floor_surface_ : wall_surface_;
+    const dSurfaceParameters& base = env_[static_cast<size_t>(r.env)].params;
     dContact c{};
     c.surface = base;
     c.surface.mode |= dContactFDir1;
@@ -152,7 +215,7 @@ void ContactModel::create_joint(size_t i) {
 
 ContactModel::PointRow ContactModel::point_row(size_t i) const {
     const Record& r = records_[i];
-    const dSurfaceParameters& s = r.surface == Surface::Floor ? floor_surface_ : wall_surface_;
+    const dSurfaceParameters& s = env_[static_cast<size_t>(r.env)].params;
     const Eigen::Vector3d pos(r.geom.pos[0], r.geom.pos[1], r.geom.pos[2]);
     return {r.body, pos, r.n, r.t1, r.t2, r.geom.depth, r.mu, r.bound, s.soft_erp, s.soft_cfm};
 }
@@ -286,6 +349,9 @@ ContactForces ContactModel::forces() const {
         } else {
             f.wall[p] += v;
             ++f.wall_points[p];
+            const size_t k = static_cast<size_t>(env_[static_cast<size_t>(records_[i].env)].wall);
+            f.by_wall[k][p] += v;
+            ++f.by_wall_points[k][p];
         }
         const PointForce pf = point_force(i);
         const double cap = records_[i].mu * std::max(pf.fn, 0.0);

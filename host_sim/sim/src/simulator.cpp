@@ -301,6 +301,7 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
                                         " is driven (SEA node or stabilizer), it cannot be rigid");
         rigid[j] = true;
     }
+    check_walls(s.cfg);
     if (s.cfg.solver.quick_iterations < 1)
         throw std::invalid_argument("solver.quick_iterations must be >= 1");
 
@@ -320,9 +321,19 @@ Simulator::Simulator(const ScenarioConfig& config) : p_(std::make_unique<Impl>()
     s.shoulder_joint = {s.model.joint_index("RShSag"), s.model.joint_index("LShSag")};
     s.shoulder0 = 0.5 * (s.robot->joint_anchor(s.shoulder_joint[0]) +
                          s.robot->joint_anchor(s.shoulder_joint[1]));
-    s.contacts = std::make_unique<ContactModel>(s.world, s.cfg.contact, s.cfg.wall, s.shoulder0,
-                                                s.cfg.step);
+    s.contacts = std::make_unique<ContactModel>(s.world, s.cfg.contact, scenario_walls(s.cfg),
+                                                s.shoulder0, s.cfg.step);
     add_coman_shapes(*s.contacts, *s.robot);
+    try {
+        s.contacts->check_clear_of_walls();  // a wall through the initial stance: config error
+    } catch (...) {
+        // ~Simulator does not run for a constructor that throws: free what ODE holds here.
+        s.contacts.reset();
+        s.robot.reset();
+        if (s.base_fix) dJointDestroy(s.base_fix);
+        dWorldDestroy(s.world);
+        throw;
+    }
     s.wrist[0] = s.model.frame("r_wrist");
     s.wrist[1] = s.model.frame("l_wrist");
     for (const char* link : kStickLinks) s.stick.push_back(link_frame(s.model, link));
@@ -464,5 +475,6 @@ void Simulator::block_node(int node) {
 }
 
 Eigen::Vector3d Simulator::shoulder_axis_point() const { return p_->shoulder0; }
+const ContactModel& Simulator::contacts() const { return *p_->contacts; }
 
 }  // namespace wb::sim

@@ -101,6 +101,10 @@ void StatePublisher::publish_config(const Simulator& sim, const std::string& tri
     m.duration = c.duration;
     m.seed = static_cast<int64_t>(c.seed);
     m.num_pushes = static_cast<int32_t>(c.pushes.size());
+    m.wall_yaw = c.wall.yaw;
+    m.num_extra_walls = static_cast<int32_t>(c.extra_walls.size());
+    for (const WallConfig& w : c.extra_walls)
+        m.extra_walls.push_back({w.distance, w.yaw, w.incline, w.friction});
     publish(&lcm_, log_, ch_.config, m);
 }
 

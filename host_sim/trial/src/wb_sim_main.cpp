@@ -23,6 +23,8 @@
 #include <wallbrace/planner_status_t.hpp>
 #include <wallbrace/robot_state_t.hpp>
 
+#include "wb/trial/wall_spec.hpp"
+
 #include "wb/sim/simulator.hpp"
 #include "wb/sim/state_publisher.hpp"
 #include "wb/trial/lockstep.hpp"
@@ -244,7 +246,23 @@ int main(int argc, char** argv) {
                           "Coulomb friction coefficient of the wall")
         ->check(wb::trial::number_in(0.0, 2.0))
         ->group(trial);
-    app.add_flag_callback("--no-wall", [&cfg] { cfg.wall.enabled = false; }, "no wall at all")
+    wb::trial::add_number(app, "--wall-yaw",
+                          [&cfg](double deg) { cfg.wall.yaw = wb::trial::yaw_from_degrees(deg); },
+                          "the wall's normal n_h = (cos yaw, sin yaw, 0), from the robot toward "
+                          "the wall, about +z from +x (90: a wall at the robot's left) [deg]")
+        ->default_str("0")
+        ->check(wb::trial::number_in(-180.0, 180.0))
+        ->group(trial);
+    std::vector<std::string> extra_wall_texts;
+    app.add_option("--extra-wall", extra_wall_texts,
+                   "a further wall, the plane n_h . (p - O) = distance + incline (p_z - O_z) "
+                   "(O the mid-shoulder point at the start); repeat for several (at most " +
+                       std::to_string(wb::sim::kMaxExtraWalls) + ")")
+        ->type_name("distance=M,yaw_deg=DEG[,incline=MU][,friction=F]")
+        ->allow_extra_args(false)
+        ->group(trial);
+    app.add_flag_callback("--no-wall", [&cfg] { cfg.wall.enabled = false; },
+                          "no primary wall (the --extra-wall ones stay)")
         ->group(trial);
     wb::trial::add_integer(app, "--seed",
                            [&cfg](long long s) { cfg.seed = static_cast<uint64_t>(s); }, 0,
@@ -335,9 +353,16 @@ int main(int argc, char** argv) {
     wb::trial::parse_or_exit(app, argc, argv);
     try {
         for (const std::string& p : push_texts) cfg.pushes.push_back(parse_push(p));
+        for (const std::string& w : extra_wall_texts)
+            cfg.extra_walls.push_back(wb::trial::parse_wall_spec(w));
     } catch (const CLI::ParseError& e) {
         bad_usage(e.what());
+    } catch (const wb::trial::WallSpecError& e) {
+        bad_usage(e.what());
     }
+    if (cfg.extra_walls.size() > static_cast<size_t>(wb::sim::kMaxExtraWalls))
+        bad_usage("--extra-wall: " + std::to_string(cfg.extra_walls.size()) + " given, at most " +
+                  std::to_string(wb::sim::kMaxExtraWalls));
     if (max_speed < 0) bad_usage("--max-speed must be >= 0");
     if (!(stop_after_fall >= 0 || stop_after_fall == -1))  // only -1 means "never"
         bad_usage("--stop-after-fall: " + wb::trial::number_text(stop_after_fall) +
@@ -386,7 +411,10 @@ int main(int argc, char** argv) {
     // The same checks for a run and for --check: one rule set, before anything is opened.
     try {
         if (planner_mode == "internal") wb::trial::check_planner_config(pcfg);
-        if (check_only) wb::sim::Simulator probe(cfg);  // the scenario as the run builds it
+        // The scenario as the run builds it (a wall through the initial stance is refused
+        // there); a run with further walls checks it too before anything is opened.
+        if (check_only || !cfg.extra_walls.empty() || cfg.wall.yaw != 0)
+            wb::sim::Simulator probe(cfg);
     } catch (const std::invalid_argument& e) {
         bad_usage(e.what());
     } catch (const std::exception& e) {

@@ -28,15 +28,26 @@ struct PushConfig {
     PushPoint point = PushPoint::BothShoulders;
 };
 
-// The wall: the line x = mu z + rho in the sagittal frame of the shoulder pitch axis at the
-// initial posture (x forward, z up), as in eq. 14 of the paper; rho = distance, mu = incline.
+// A wall: a plane. Its horizontal unit normal from the robot toward the wall is
+// n_h = (cos yaw, sin yaw, 0) in the world (yaw about +z from +x; positive yaw turns the normal
+// toward +y, the robot's left). O is the midpoint of the two shoulder pitch axes' origins at the
+// initial posture. The wall is the set of points p with
+//   n_h . (p - O) = rho + mu (p_z - O_z),   rho = distance, mu = incline,
+// i.e. eq. 14's line x = mu z + rho in the vertical plane of O along n_h (for yaw 0 the
+// sagittal frame of the shoulder pitch axis, the paper's wall). README "Walls".
 struct WallConfig {
     bool enabled = true;
     double distance = 0.3;   // rho = L [m]: paper "L ~= 0.3 m"
     double incline = 0.0;    // mu [-]: 0 = vertical wall
     double friction = 0.8;   // Coulomb coefficient hand/trunk-wall (design)
+    double yaw = 0.0;        // [rad] direction of n_h about +z from +x (design: 0 = the paper's)
 };
 
+// Further walls besides the primary `wall` (design: a wall in front and one at the side, a
+// corner). Bounded because the contact storage is sized once at construction (ODE keeps
+// pointers into it through the step): every shape touching every surface with all its points
+// must fit, and 1 + 3 walls (a room's four sides around the robot) is what a trial can use.
+constexpr int kMaxExtraWalls = 3;
 // Contact model: every contact point is a spring-damper normal to the surface, realised
 // implicitly by ODE through ERP/CFM (see contact.hpp). Per contact point.
 struct ContactConfig {
@@ -171,7 +182,8 @@ struct ScenarioConfig {
     uint64_t seed = 1;             // reserved: nothing in this milestone is random
     bool fixed_base = false;       // weld the pelvis to the world (tests, arm-only runs)
     double publish_rate = 500.0;   // [Hz] StatePublisher default
-    WallConfig wall;
+    WallConfig wall;                     // the primary wall (the one the planner plans for)
+    std::vector<WallConfig> extra_walls; // at most kMaxExtraWalls, each enabled
     ContactConfig contact;
     SeaConfig sea;
     ServoConfig servo;

@@ -3,8 +3,9 @@
 //
 // Contacts: each contact point is a soft constraint with ERP/CFM computed from the physical
 // stiffness and damping of ContactConfig and the step (implicit_drive.hpp: erp_cfm), never
-// hand-tuned. Friction is Coulomb with a pyramid: per point two tangent axes t1 (for the wall:
-// up the wall, in the sagittal plane; for the floor: world x) and t2 = n x t1, each friction
+// hand-tuned. Friction is Coulomb with a pyramid: per point two tangent axes t1 (for a wall:
+// up the wall, in the vertical plane of its normal; for the floor: world x) and t2 = n x t1,
+// each friction
 // component bounded by mu times the point's normal force, |f.t1| <= mu f.n, |f.t2| <= mu f.n
 // (so a force on the pyramid's diagonal reaches sqrt(2) mu f.n: the inscribed cone is mu).
 //
@@ -44,6 +45,8 @@ namespace wb::sim {
 enum class Part { RightFoot, LeftFoot, RightHand, LeftHand, Trunk, Arm };
 constexpr int kNumParts = 6;
 enum class Surface { Floor, Wall };
+// The walls a ContactModel holds: the primary (index 0) and ScenarioConfig::extra_walls.
+constexpr int kMaxWalls = 1 + kMaxExtraWalls;
 
 struct Shape {
     std::string name;
@@ -52,10 +55,13 @@ struct Shape {
 };
 
 // Net contact force on each part from each surface, world frame, on the robot [N], and the
-// friction bookkeeping of the step.
+// friction bookkeeping of the step. `wall` is the sum over every wall; `by_wall[k]` that of
+// wall k alone (0 the primary, 1.. ScenarioConfig::extra_walls).
 struct ContactForces {
     std::array<Eigen::Vector3d, kNumParts> floor, wall;
     std::array<int, kNumParts> floor_points{}, wall_points{};
+    std::array<std::array<Eigen::Vector3d, kNumParts>, kMaxWalls> by_wall;
+    std::array<std::array<int, kNumParts>, kMaxWalls> by_wall_points{};
     int friction_violations = 0;   // points outside their friction pyramid after the solve
     int friction_redos = 0;        // extra solves the friction fixed point took this step
     int friction_lowered = 0;      // of these, solves with lowered bounds after the cap
@@ -64,18 +70,28 @@ struct ContactForces {
     ContactForces() {
         floor.fill(Eigen::Vector3d::Zero());
         wall.fill(Eigen::Vector3d::Zero());
+        for (auto& w : by_wall) w.fill(Eigen::Vector3d::Zero());
     }
 };
 
-// The wall plane in world coordinates for the wall line x = mu z + rho of the shoulder's
-// sagittal frame, shoulder pitch axis at `shoulder` (world) at the initial posture:
-// points p with (p.x - shoulder.x) - mu (p.z - shoulder.z) - rho = 0. Unit normal pointing back
-// toward the robot (ODE keeps bodies on the normal's side): n = (-1, 0, mu) / sqrt(1 + mu^2).
+// A wall's plane in world coordinates (config.hpp WallConfig; README "Walls"): the points p with
+// n_h . (p - O) = rho + mu (p_z - O_z), n_h = (cos yaw, sin yaw, 0), O = `origin` (the midpoint
+// of the shoulder pitch axes at the initial posture). Unit normal pointing back toward the
+// robot (ODE keeps bodies on the normal's side): n = (-n_h + mu z) / sqrt(1 + mu^2). For yaw 0
+// it is eq. 14's line x = mu z + rho of the shoulder's sagittal frame, n = (-1, 0, mu) / s.
 struct WallPlane {
     Eigen::Vector3d normal;  // unit, toward the robot
     double offset;           // n . p = offset on the plane
 };
-WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& shoulder);
+WallPlane wall_plane(const WallConfig& w, const Eigen::Vector3d& origin);
+// The walls of a scenario in ContactModel's order: the primary, then extra_walls.
+std::vector<WallConfig> scenario_walls(const ScenarioConfig& c);
+// "wall" for index 0, "extra_walls[k-1]" for the others (error messages, LCM).
+std::string wall_name(size_t index);
+// Throws std::invalid_argument naming the wall and the field when a value is out of range
+// (distance > 0, |incline| <= 1, friction in [0, 2], |yaw| <= pi, all finite) or when there
+// are more than kMaxExtraWalls extra walls.
+void check_walls(const ScenarioConfig& c);
 
 // Solves of one step's friction fixed point before it stops (Simulator: world_step, tree_step);
 // a point it leaves outside its pyramid is then handled by ContactModel::lower_to_admissible.
@@ -83,8 +99,10 @@ constexpr int kMaxFrictionSolves = 16;
 
 class ContactModel {
 public:
-    ContactModel(dWorldID world, const ContactConfig& contact, const WallConfig& wall,
-                 const Eigen::Vector3d& shoulder, double step);
+    // walls[k] is wall k (scenario_walls: the primary first); a disabled one has no plane.
+    ContactModel(dWorldID world, const ContactConfig& contact,
+                 const std::vector<WallConfig>& walls, const Eigen::Vector3d& origin,
+                 double step);
     ~ContactModel();
     ContactModel(const ContactModel&) = delete;
     ContactModel& operator=(const ContactModel&) = delete;
@@ -100,6 +118,10 @@ public:
                      double length);
     void add_sphere(const std::string& name, Part part, dBodyID body,
                     const Eigen::Isometry3d& link_in_body, const Eigen::Vector3d& pos, double radius);
+
+    // Throws std::invalid_argument naming the wall and the shape when a shape is inside a wall
+    // (the robot's initial stance cut by it: a config error, Simulator's constructor asks).
+    void check_clear_of_walls() const;
 
     void collide();                 // before dWorldStep: creates this step's contact joints
     // After a solve: is every point inside its friction pyramid (within round-off), and is every
@@ -147,8 +169,14 @@ public:
     size_t num_points() const { return used_; }
     PointRow point_row(size_t i) const;
     dJointFeedback& point_feedback(size_t i) { return feedback_[i]; }
+    const dJointFeedback& point_feedback(size_t i) const { return feedback_[i]; }
+    Part point_part(size_t i) const { return records_[i].part; }
+    // The wall point i is on (index as in the constructor), -1 for the floor.
+    int point_wall(size_t i) const { return env_[static_cast<size_t>(records_[i].env)].wall; }
     const std::vector<Shape>& shapes() const { return shapes_; }
-    const WallPlane& wall() const { return wall_; }
+    // Wall k's plane (index as in the constructor; a disabled wall's plane is computed too).
+    const WallPlane& wall(size_t k = 0) const { return walls_.at(k).plane; }
+    size_t num_walls() const { return walls_.size(); }
 
 private:
     void add(const std::string& name, Part part, dGeomID g, dBodyID body,
@@ -157,6 +185,7 @@ private:
     struct Record {
         Part part;
         Surface surface;
+        int env;            // index into env_ (0 the floor, 1 + k wall k)
         dBodyID body;
         dContactGeom geom;
         double mu;          // Coulomb coefficient of the surface
@@ -174,9 +203,20 @@ private:
     void create_joint(size_t i);
     dWorldID world_;
     dJointGroupID group_;
-    dGeomID floor_ = nullptr, wall_geom_ = nullptr;
-    WallPlane wall_;
-    dSurfaceParameters floor_surface_{}, wall_surface_{};
+    // The environment's surfaces in collision order: the floor, then each enabled wall.
+    struct Env {
+        dGeomID geom;
+        Surface surface;
+        int wall;                     // wall index, -1 for the floor
+        dSurfaceParameters params;    // mu, the soft ERP/CFM
+    };
+    struct Wall {
+        WallPlane plane;
+        dGeomID geom = nullptr;       // nullptr: disabled
+    };
+    std::vector<Env> env_;
+    std::vector<Wall> walls_;
+    dGeomID floor_ = nullptr;
     int max_points_;
     std::vector<Shape> shapes_;
     std::vector<dJointFeedback> feedback_;  // capacity fixed at construction

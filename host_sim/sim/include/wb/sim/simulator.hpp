@@ -104,6 +104,8 @@ public:
     // Test hooks: lock a joint (node id) at its current angle; the hand-shoulder geometry.
     void block_node(int node);
     Eigen::Vector3d shoulder_axis_point() const;  // mid-shoulder pitch axis at the start, world
+    // The contact model of the last step (its points, their rows and forces; the walls' planes).
+    const ContactModel& contacts() const;
 
     struct Impl;
 
