@@ -12,7 +12,8 @@ schemas; nothing of the format is written here):
                        every message kept; a channel of a type we do not have: its raw bytes
   /tf                  foxglove.FrameTransforms at every WB_STATE: world -> base_link (the
                        pelvis pose) and every URDF joint, frame ids the URDF's link names
-  /scene               foxglove.SceneUpdate: floor, wall (distance, incline, friction in its
+  /scene               foxglove.SceneUpdate: floor, every wall at its yaw (id "wall", extra
+                       walls "wall_1".., tools/trial/walls.py; distance, incline, yaw, friction in its
                        metadata), the links as the simulation's collision shapes, contact-force
                        arrows at hands, feet and trunk, planned hand targets, K_Cd and alpha K_C
                        ellipses at each hand
@@ -263,7 +264,13 @@ def link_entities(robot, sim_us: float) -> list:
     return out
 
 
-def static_entities(wall, sim_us: float) -> list:
+def wall_entity_id(index: int) -> str:
+    """The /scene id of wall `index`: "wall" for the primary, "wall_<k>" for extra wall k-1."""
+    return "wall" if index == 0 else f"wall_{index}"
+
+
+def static_entities(walls, sim_us: float) -> list:
+    """The floor and every wall present (urdf_scene.walls_of), each at its yaw."""
     from foxglove.messages import CubePrimitive, SceneEntity, Vector3
 
     from .urdf_scene import COLORS, WORLD
@@ -272,9 +279,12 @@ def static_entities(wall, sim_us: float) -> list:
         CubePrimitive(pose=_pose((0.2, 0.0, -0.005)), size=Vector3(x=2.0, y=2.0, z=0.01),
                       color=_color(COLORS["floor"]))],
         metadata=_kv({"plane": "z = 0 (the simulation's floor)"}))]
-    if wall is not None and wall.present:
+    for wall in walls:
+        if not wall.present:
+            continue
         c, q, size = wall.box()
-        out.append(SceneEntity(timestamp=_ts(sim_us), frame_id=WORLD, id="wall", cubes=[
+        out.append(SceneEntity(timestamp=_ts(sim_us), frame_id=WORLD,
+                               id=wall_entity_id(wall.index), cubes=[
             CubePrimitive(pose=_pose(c, q), size=Vector3(x=size[0], y=size[1], z=size[2]),
                           color=_color(COLORS["wall"]))], metadata=_kv(wall.metadata())))
     return out
@@ -405,8 +415,8 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
     clock = assign_times(events)
     cfg = next((e.msg for e in events if e.channel == "WB_CONFIG" and e.msg is not None), None)
     robot = urdf_scene.Robot()
-    wall = urdf_scene.wall_of(cfg, states[0].msg,
-                              urdf_scene.wall_present(cfg.config_text) if cfg else True)
+    walls = urdf_scene.walls_of(cfg, states[0].msg,
+                                urdf_scene.wall_present(cfg.config_text) if cfg else True)
     frames = urdf_scene.arm_frames(robot)
     k_scale = urdf_scene.stiffness_scale([e.msg for e in events
                                           if e.channel == "WB_PLAN" and e.msg is not None])
@@ -452,7 +462,7 @@ def export(log_path: Path, out: Path, candump: Path | None = None, dbc: Path | N
         t_start = states[0].sim_us
         primitive = robot.primitive_urdf()
         w.put(desc, 0.0, {"data": primitive})
-        w.put(scene, 0.0, SceneUpdate(entities=static_entities(wall, 0.0)
+        w.put(scene, 0.0, SceneUpdate(entities=static_entities(walls, 0.0)
                                       + link_entities(robot, 0.0)))
         plan_of: dict[int, object] = {}
         last_ellipse: dict[int, float] = {}

@@ -136,15 +136,17 @@ class Scene:
         if self.wall_done or config_msg is None or first_state is None:
             return
         self.wall_done = True
-        w = urdf_scene.wall_of(config_msg, first_state,
-                               urdf_scene.wall_present(config_msg.config_text))
-        if w is None or not w.present:
-            return
-        c, q, size = w.box()
-        self.rec.log("/world/wall", self.rr.Boxes3D(
-            centers=[c], half_sizes=[[0.5 * s for s in size]], quaternions=[q],
-            colors=[_rgba("wall")], fill_mode="solid"), static=True)
-        self.rec.log("/world/wall", self.rr.AnyValues(**w.metadata()), static=True)
+        # every wall at its yaw: /world/wall the primary, /world/wall_<k> the extra ones
+        for w in urdf_scene.walls_of(config_msg, first_state,
+                                     urdf_scene.wall_present(config_msg.config_text)):
+            if not w.present:
+                continue
+            path = "/world/wall" if w.index == 0 else f"/world/wall_{w.index}"
+            c, q, size = w.box()
+            self.rec.log(path, self.rr.Boxes3D(
+                centers=[c], half_sizes=[[0.5 * s for s in size]], quaternions=[q],
+                colors=[_rgba("wall")], fill_mode="solid"), static=True)
+            self.rec.log(path, self.rr.AnyValues(**w.metadata()), static=True)
 
     def states(self, sim_us: np.ndarray, msgs: list) -> None:
         """A batch of WB_STATE messages (with their sim times [us])."""
@@ -187,9 +189,13 @@ class Scene:
             rec.send_columns(path, times, rr.Scalars.columns(scalars=np.asarray(v, float)))
 
     def wall_normal(self) -> np.ndarray:
-        """The wall's normal toward the robot (from WB_CONFIG's incline; flat wall before)."""
-        mu = self._incline if hasattr(self, "_incline") else 0.0
-        return np.array([-1.0, 0.0, mu]) / np.hypot(1.0, mu)
+        """The primary wall's normal toward the robot (from WB_CONFIG's incline and yaw; a flat
+        wall square to x before WB_CONFIG). The hand force is the sum over every wall
+        (robot_state_t), split here along the primary's normal."""
+        mu = getattr(self, "_incline", 0.0)
+        yaw = getattr(self, "_yaw", 0.0)
+        return (np.array([0.0, 0.0, mu]) - np.array([np.cos(yaw), np.sin(yaw), 0.0])) \
+            / np.hypot(1.0, mu)
 
     def statuses(self, sim_us, msgs) -> None:
         rr = self.rr
@@ -258,6 +264,7 @@ class Scene:
 
     def config(self, m) -> None:
         self._incline = float(m.wall_incline)
+        self._yaw = float(m.wall_yaw)
 
 
 def _angles(msgs, joint: str) -> list[float]:

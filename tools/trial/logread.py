@@ -60,6 +60,19 @@ class LogUnreadable(OSError):
     """The log cannot be opened or read at all (the message names the file)."""
 
 
+# Fingerprints of earlier versions of our types (the first 8 bytes of an encoded message), with
+# what changed: a log written before the change does not decode with the current type. Such a
+# log is refused whole with this reason (LogUnreadable), not read as damaged. Source: lcm-gen's
+# Python binding of the type at the commit before the change (_get_packed_fingerprint()).
+OUTDATED_FINGERPRINTS: dict[str, dict[bytes, str]] = {
+    "WB_CONFIG": {
+        bytes.fromhex("7396e434af3453d7"):
+            "trial_config_t from before the walls at any yaw (issue 21: wall_yaw, "
+            "num_extra_walls, extra_walls added 2026-12-22)",
+    },
+}
+
+
 @dataclass
 class Region:
     """Bytes [start, end) of the file that were not analysed, and why."""
@@ -82,6 +95,7 @@ class LogRead:
     counts: dict[str, int] = field(default_factory=dict)           # events read per channel
     unknown_channels: dict[str, int] = field(default_factory=dict)
     undecodable: dict[str, int] = field(default_factory=dict)      # framed but did not decode
+    outdated: dict[str, str] = field(default_factory=dict)         # an older type's fingerprint
     regions: list[Region] = field(default_factory=list)            # corrupt regions skipped
     truncated: bool = False
     truncated_at: int | None = None      # offset of the incomplete last event
@@ -238,6 +252,9 @@ def read_log(path: str | os.PathLike,
         try:
             msg = t.decode(data)
         except Exception:  # fingerprint mismatch, short buffer, bad UTF-8: all "did not decode"
+            why = OUTDATED_FINGERPRINTS.get(channel, {}).get(bytes(data[:8]))
+            if why:
+                out.outdated.setdefault(channel, why)
             out.counts[channel] -= 1
             out.undecodable[channel] = out.undecodable.get(channel, 0) + 1
             out.regions.append(Region(start, end, f"{channel} event did not decode"))
@@ -336,6 +353,11 @@ def read_log(path: str | os.PathLike,
     log.close()
     mm.close()
     fobj.close()
+    if out.outdated:
+        ch, why = next(iter(out.outdated.items()))
+        raise LogUnreadable(f"{p}: its {ch} is a {why}: the log was written by an older wb-sim "
+                            "and these tools read the current types only; run the trial again, "
+                            "or read this log with the tools of the commit that wrote it")
     _find_gaps(out)
     return out
 

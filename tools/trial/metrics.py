@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .series import Trial
+from .walls import WallPlane
 
 ARMS = {0: "right", 1: "left"}
 KEYS = ("fell", "fall_time_s", "fall_reason", "theta_th_rad", "max_lean_rad", "trigger_time_s",
@@ -61,14 +62,15 @@ def optimization(tr: Trial) -> dict | None:
             "solve_time_us": _num(p.solve_time_us)}
 
 
-def wall_force_components(f: np.ndarray, incline: float) -> np.ndarray:
+def wall_force_components(f: np.ndarray, incline: float, yaw: float = 0.0) -> np.ndarray:
     """(..., 3) wall forces on the robot -> (..., 3) [normal, up the wall, lateral]: the
-    simulation's pyramid axes (host_sim/sim contact.hpp), n = (-1, 0, mu) / sqrt(1 + mu^2)
-    toward the robot, t1 = z in the wall plane, t2 = n x t1."""
-    k = math.sqrt(1 + incline * incline)
-    n = np.array([-1 / k, 0.0, incline / k])
-    t1 = np.array([0.0, 0.0, 1.0]) - n[2] * n
-    t1 /= np.linalg.norm(t1)
+    simulation's pyramid axes of the wall (host_sim/sim contact.hpp, tools/trial/walls.py),
+    n = (mu z - n_h) / sqrt(1 + mu^2) toward the robot, n_h = (cos yaw, sin yaw, 0), t1 = z in
+    the wall plane, t2 = n x t1. robot_state_t's hand force is the sum over every wall: with
+    extra walls a hand on two walls at once is not one pyramid's (the simulation's own per-point
+    count, friction_violations of WB_STATE, is the check then)."""
+    w = WallPlane(0, 0.0, yaw, incline, 0.0, np.zeros(3))
+    n, t1 = w.normal, w.up()
     t2 = np.cross(n, t1)
     return np.stack([f @ n, f @ t1, f @ t2], axis=-1)
 
@@ -139,11 +141,11 @@ def physics(tr: Trial) -> dict:
     sim = tr.sim_model or {}
     wall = sim.get("wall", {})
     mu = float(wall.get("friction", tr.config["wall"]["friction"] if tr.config else 0.8))
-    incline = float(wall.get("incline", 0.0))
+    incline, yaw = float(wall.get("incline", 0.0)), float(wall.get("yaw", 0.0))
     n = len(tr.t)
     out: dict[str, Any] = {"friction_model": "pyramid", "wall_friction": mu,
                            "floor_friction": sim.get("contact", {}).get("floor_friction")}
-    c = wall_force_components(tr.hand_wall_force, incline) if n else np.zeros((0, 2, 3))
+    c = wall_force_components(tr.hand_wall_force, incline, yaw) if n else np.zeros((0, 2, 3))
     touching = np.linalg.norm(tr.hand_wall_force, axis=2) > 0 if n else np.zeros((0, 2), bool)
     out["friction_violations"] = int((touching & ~inside_friction_pyramid(c, mu)).sum())
     out["friction_violation_points_sim"] = int(tr.friction_violations.sum())
@@ -319,8 +321,9 @@ def compute(tr: Trial) -> dict:
         a = tr.alpha[arm]
         sel = a.alpha[a.in_contact]
         alpha_range[name] = [float(sel.min()), float(sel.max())] if sel.size else None
-    wall_c = (wall_force_components(tr.hand_wall_force,
-                                    float((tr.sim_model or {}).get("wall", {}).get("incline", 0.0)))
+    sim_wall = (tr.sim_model or {}).get("wall", {})
+    wall_c = (wall_force_components(tr.hand_wall_force, float(sim_wall.get("incline", 0.0)),
+                                    float(sim_wall.get("yaw", 0.0)))
               if n else np.zeros((0, 2, 3)))
     leans = [s.lean for s in tr.statuses if math.isfinite(s.lean)]
     m = {

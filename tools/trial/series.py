@@ -15,6 +15,7 @@ import numpy as np
 
 from . import config as trial_config
 from .logread import LogRead, read_log
+from .walls import wall_planes
 
 
 class SlimState(NamedTuple):
@@ -143,6 +144,9 @@ class Trial:
     sim_events: list              # WB_SIM_EVENT planner_event_t
     statuses: list[SlimStatus]
     wall: dict | None = field(default=None)  # rho, mu, present, x_sh0, z_sh0
+    # Every wall of WB_CONFIG (tools/trial/walls.py), the primary first: each its distance, yaw,
+    # incline, friction, present, and its plane n . p = d in the world (n toward the robot).
+    walls: list[dict] = field(default_factory=list)
 
     def wall_x(self, z: np.ndarray) -> np.ndarray | None:
         """World x of the wall line at heights z (None when there is no wall or it is unknown)."""
@@ -283,7 +287,22 @@ def build(log: LogRead) -> Trial:
                sim_events=list(log.messages["WB_SIM_EVENT"]),
                statuses=list(log.messages["WB_PLANNER"]))
     tr.wall = _wall(tr)
+    tr.walls = _walls(tr)
     return tr
+
+
+def _walls(tr: Trial) -> list[dict]:
+    """The walls from WB_CONFIG and the first state's shoulder midpoint O ([] without either)."""
+    if tr.config_msg is None or not len(tr.t):
+        return []
+    names = list(tr.point_names)
+    if "r_shoulder" not in names or "l_shoulder" not in names:
+        return []
+    o = 0.5 * (tr.points[0, names.index("r_shoulder")] + tr.points[0, names.index("l_shoulder")])
+    if not np.all(np.isfinite(o)):
+        return []
+    present = bool(tr.config["wall"]["present"]) if tr.config else True
+    return [w.as_dict() for w in wall_planes(tr.config_msg, o, present)]
 
 
 def _wall(tr: Trial) -> dict | None:

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .walls import WallPlane, wall_planes
+
 ROOT = Path(__file__).resolve().parents[2]
 MODEL_DIR = ROOT / "host_sim" / "models" / "coman"
 URDF_PATH = MODEL_DIR / "coman_2013-11-07_63aa576.urdf"
@@ -284,9 +286,11 @@ def contact_forces(state, kin: Kinematics, i: int) -> list[Force]:
 
 @dataclass
 class Wall:
-    """The wall plane as the simulation places it (host_sim/sim/README.md "Wall (L, mu)
-    mapping"): x = x_sh0 + L + mu (z - z_sh0) in the sagittal plane of the shoulder midpoint of
-    the first state, normal (-1, 0, mu) / sqrt(1 + mu^2) toward the robot."""
+    """A wall's slab as the simulation places the plane (tools/trial/walls.py, the one Python
+    definition; host_sim/sim/README.md "Walls"): n_h . (p - O) = distance + incline (p_z - O_z),
+    n_h = (cos yaw, sin yaw, 0), O = shoulder0 (the shoulder midpoint of the first state);
+    normal (incline z - n_h) / sqrt(1 + incline^2) toward the robot. For yaw 0:
+    x = x_sh0 + L + mu (z - z_sh0), normal (-1, 0, mu) / sqrt(1 + mu^2)."""
     distance: float
     incline: float
     friction: float
@@ -295,44 +299,76 @@ class Wall:
     height: float = 1.6
     width: float = 1.6
     thickness: float = 0.02
+    yaw: float = 0.0
+    index: int = 0       # 0 the primary wall, k the (k-1)-th extra wall
+
+    @property
+    def plane(self) -> WallPlane:
+        return WallPlane(self.index, self.distance, self.yaw, self.incline, self.friction,
+                         np.asarray(self.shoulder0, float), self.present)
+
+    @property
+    def name(self) -> str:
+        return self.plane.name
 
     def x_at(self, z: float) -> float:
-        return float(self.shoulder0[0] + self.distance + self.incline * (z - self.shoulder0[2]))
+        """World x of the wall straight ahead of O at height z (the yaw-0 wall's line)."""
+        return float(self.plane.point_at(z)[0])
 
     @property
     def normal(self) -> np.ndarray:
-        return np.array([-1.0, 0.0, self.incline]) / math.hypot(1.0, self.incline)
+        return self.plane.normal
 
     def box(self) -> tuple[np.ndarray, tuple, tuple]:
         """(centre, quaternion xyzw, size) of a slab whose face toward the robot is the wall
-        plane, from the floor up to `height`, `width` wide."""
+        plane, from the floor up to `height`, `width` wide along the wall, centred on the line
+        through O along n_h."""
         zc = 0.5 * self.height
-        face = np.array([self.x_at(zc), float(self.shoulder0[1]), zc])
+        face = self.plane.point_at(zc)
         centre = face - self.normal * 0.5 * self.thickness
-        a = math.atan(self.incline)  # rotation about y: the slab's z along the wall, up
-        q = (0.0, math.sin(0.5 * a), 0.0, math.cos(0.5 * a))
+        # The slab's x across the wall (along -normal), y along it, z up it: a rotation about y
+        # by atan(incline) (the top away from the robot for incline > 0), then about z by yaw.
+        a = math.atan(self.incline)
+        sy, cy = math.sin(0.5 * a), math.cos(0.5 * a)
+        sz, cz = math.sin(0.5 * self.yaw), math.cos(0.5 * self.yaw)
+        q = (-sz * sy, cz * sy, cy * sz, cz * cy)  # q_z(yaw) * q_y(a)
         return centre, q, (self.thickness, self.width, self.height / math.cos(a))
 
     def metadata(self) -> dict[str, str]:
-        return {"distance_m": repr(self.distance), "incline_mu": repr(self.incline),
+        o = np.asarray(self.shoulder0, float)
+        return {"name": self.name, "distance_m": repr(self.distance),
+                "incline_mu": repr(self.incline), "yaw_rad": repr(self.yaw),
                 "friction": repr(self.friction),
-                "definition": "x = x_sh0 + distance + incline (z - z_sh0), shoulder midpoint "
-                              f"of the first state ({self.shoulder0[0]:.4f}, "
-                              f"{self.shoulder0[2]:.4f})"}
+                "definition": "n_h . (p - O) = distance + incline (p_z - O_z), n_h = (cos yaw, "
+                              "sin yaw, 0), O the shoulder midpoint of the first state "
+                              f"({o[0]:.4f}, {o[1]:.4f}, {o[2]:.4f})"}
 
 
-def wall_of(config_msg, first_state, present: bool = True) -> Wall | None:
-    """The wall from WB_CONFIG (distance, incline, friction) and the first WB_STATE's shoulder
-    points; None when either is missing."""
-    if config_msg is None or first_state is None:
-        return None
+def _shoulder0(first_state) -> np.ndarray | None:
     names = list(first_state.point_names)
     if "r_shoulder" not in names or "l_shoulder" not in names:
         return None
-    sh = 0.5 * (np.array(first_state.points[names.index("r_shoulder")], float)
-                + np.array(first_state.points[names.index("l_shoulder")], float))
-    return Wall(float(config_msg.wall_distance), float(config_msg.wall_incline),
-                float(config_msg.wall_friction), sh, present)
+    return 0.5 * (np.array(first_state.points[names.index("r_shoulder")], float)
+                  + np.array(first_state.points[names.index("l_shoulder")], float))
+
+
+def walls_of(config_msg, first_state, present: bool = True) -> list[Wall]:
+    """Every wall from WB_CONFIG (the primary, then the extra walls) and the first WB_STATE's
+    shoulder points; the primary with present=False when the trial has none; [] when either
+    message is missing."""
+    if config_msg is None or first_state is None:
+        return []
+    sh = _shoulder0(first_state)
+    if sh is None:
+        return []
+    return [Wall(w.distance, w.incline, w.friction, sh, w.present, yaw=w.yaw, index=w.index)
+            for w in wall_planes(config_msg, sh, present)]
+
+
+def wall_of(config_msg, first_state, present: bool = True) -> Wall | None:
+    """The primary wall (walls_of's first); None when a message is missing."""
+    w = walls_of(config_msg, first_state, present)
+    return w[0] if w else None
 
 
 def wall_present(config_text: str) -> bool:
