@@ -10,6 +10,8 @@ alpha_map.png   Fig. 7 as the paper draws it: alpha (eq. 22) as a function of dp
 alpha_dp.png    alpha against |dp| while in contact
 filmstrip.png   Fig. 8: stick-figure frames in the x-z plane with floor, wall and time, at the
                 trial's events (pushes, trigger, contacts), the hands on the wall marked
+filmstrip_top.png  the same frames seen from above (x-y plane), every wall at its yaw cut at
+                the shoulders' height: where a push off the wall's normal takes the robot
 trial.gif       the stick figure animated (subsampled, a few seconds)
 
 Each function returns None when it wrote the file, else the reason it could not (no data of that
@@ -384,6 +386,78 @@ def filmstrip(tr: Trial, out: Path, n: int = 12) -> str | None:
     return None
 
 
+def _wall_segments_xy(tr: Trial, z: float, xlim, ylim) -> list[tuple[np.ndarray, str]]:
+    """Every present wall's line n . p = d at height z, clipped to the view (world x-y)."""
+    out = []
+    for w in tr.walls:
+        if not w.get("present", True):
+            continue
+        nx, ny, nz = w["n"]
+        h = math.hypot(nx, ny)
+        if h < 1e-9:
+            continue  # a horizontal plane (not a wall)
+        c = (w["d"] - nz * z) / h  # the line u . p = c, u the horizontal unit normal
+        u = np.array([nx, ny]) / h
+        t = np.array([-u[1], u[0]])
+        p0 = c * u
+        span = 2 * (xlim[1] - xlim[0] + ylim[1] - ylim[0])
+        out.append((np.array([p0 - span * t, p0 + span * t]), w["name"]))
+    return out
+
+
+def filmstrip_top(tr: Trial, out: Path, n: int = 12) -> str | None:
+    """The filmstrip's frames seen from above: the stick figure in the x-y plane (right side
+    red, left blue), every wall at its yaw at the shoulders' starting height."""
+    if not len(tr.t) or not tr.point_names:
+        return "no stick-figure points in WB_STATE"
+    idx = key_frame_indices(tr, n)
+    pts = tr.points
+    xs, ys = pts[:, :, 0], pts[:, :, 1]
+    xlim = (float(np.nanmin(xs)) - 0.15, float(np.nanmax(xs)) + 0.15)
+    ylim = (float(np.nanmin(ys)) - 0.15, float(np.nanmax(ys)) + 0.15)
+    names = {nm: k for k, nm in enumerate(tr.point_names)}
+    z_sh = (float(np.mean([pts[0, names[k], 2] for k in ("r_shoulder", "l_shoulder")
+                           if k in names])) if "r_shoulder" in names else 0.8)
+    walls = _wall_segments_xy(tr, z_sh, xlim, ylim)
+    # the view shows each wall where it is nearest the robot's start (its foot from O)
+    o = np.array([np.mean(xlim), np.mean(ylim)])
+    if "r_shoulder" in names and "l_shoulder" in names:
+        o = 0.5 * (pts[0, names["r_shoulder"], :2] + pts[0, names["l_shoulder"], :2])
+    for seg, _ in walls:
+        a, b = seg
+        t = b - a
+        foot = a + t * float((o - a) @ t / (t @ t))
+        xlim = (min(xlim[0], foot[0] - 0.05), max(xlim[1], foot[0] + 0.05))
+        ylim = (min(ylim[0], foot[1] - 0.05), max(ylim[1], foot[1] + 0.05))
+    cols = min(len(idx), 6)
+    rows = math.ceil(len(idx) / cols)
+    w = 3.0 * (xlim[1] - xlim[0]) / (ylim[1] - ylim[0]) + 0.3
+    fig, axes = plt.subplots(rows, cols, figsize=(w * cols, 3.3 * rows), squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= len(idx):
+            ax.axis("off")
+            continue
+        i = idx[k]
+        for seg, _ in walls:
+            ax.plot(seg[:, 0], seg[:, 1], color="0.45", lw=4, solid_capstyle="butt")
+        for name, chain in CHAINS.items():
+            ks = [names[c] for c in chain if c in names]
+            if len(ks) >= 2:
+                color, lw = CHAIN_STYLE[name]
+                ax.plot(pts[i, ks, 0], pts[i, ks, 1], "-o", color=color, lw=lw, ms=2.5)
+        lines = [f"{k + 1}: t = {tr.t[i]:.3f} s"] + [x for x in (_phase(tr, tr.t[i]),
+                                                                 _on_wall(tr, i)) if x]
+        ax.text(0.03, 0.96, "\n".join(lines), transform=ax.transAxes, fontsize=8, va="top")
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*ylim)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=6)
+    fig.suptitle("stick figure seen from above, x-y plane (y to the robot's left) [m]; walls "
+                 f"at the shoulders' height ({z_sh:.2f} m)", fontsize=9)
+    _save(fig, out)
+    return None
+
+
 def gif(tr: Trial, out: Path, seconds: float = 4.0, fps: int = 12) -> str | None:
     """The stick figure animated: at most seconds * fps frames evenly spaced over the trial."""
     if not len(tr.t) or not tr.point_names:
@@ -425,7 +499,8 @@ def make_all(tr: Trial, theta_th: float | None, outdir: Path, with_gif: bool = T
             ("hand_stiffness", fdir / "hand_stiffness.png", lambda p: hand_stiffness(tr, p)),
             ("alpha_map", fdir / "alpha_map.png", lambda p: alpha_map(tr, p)),
             ("alpha_dp", fdir / "alpha_dp.png", lambda p: alpha_dp(tr, p)),
-            ("filmstrip", fdir / "filmstrip.png", lambda p: filmstrip(tr, p))]
+            ("filmstrip", fdir / "filmstrip.png", lambda p: filmstrip(tr, p)),
+            ("filmstrip_top", fdir / "filmstrip_top.png", lambda p: filmstrip_top(tr, p))]
     if with_gif:
         jobs.append(("gif", outdir / "trial.gif", lambda p: gif(tr, p)))
     res = {}

@@ -159,14 +159,20 @@ def plot(path: Path, cases: list[dict], yaws, wall: float, push_s: float, point:
         # as seen from above with the wall ahead
         ax.set_theta_zero_location("N")
         ax.set_theta_direction(1)
+        grid = list(range(-150, 181, 30))
+        # grid positions in [0, 360) (a negative one would cut the disc), labels signed
+        ax.set_thetagrids([g % 360 for g in grid],
+                          [f"{g:+d}\u00b0" if g not in (0, 180) else f"{g}\u00b0"
+                           for g in grid], fontsize=8)
         ax.set_rlim(0, 1.1 * top)
         ax.set_title(f"wall yaw {y:+g} deg", fontsize=10)
         ax.grid(alpha=0.4)
-    axes[0][0].legend(loc="lower left", bbox_to_anchor=(-0.1, -0.18), fontsize=8)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=9)
     fig.suptitle(f"Largest survived impulse [N s] against the push's direction off the wall's "
                  f"normal (up: toward the wall; left: toward the robot's left)\nL = {wall:g} m, "
                  f"{sw.POINT_WORDS[point]}, {push_s:g} s push", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 0.92))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

@@ -19,6 +19,7 @@ FIGURE_TITLES = {
                  "plane from the plan's K_C and K_Cd), with the trial's samples",
     "alpha_dp": "alpha against |dp| in contact",
     "filmstrip": "Fig. 8: stick-figure frames of the trial",
+    "filmstrip_top": "The same frames seen from above, every wall at its yaw",
     "gif": "Animation",
 }
 

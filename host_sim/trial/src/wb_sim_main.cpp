@@ -408,6 +408,7 @@ int main(int argc, char** argv) {
                       wb::trial::number_text(duration) + ")");
     pcfg.arm.wall_distance = cfg.wall.distance;
     pcfg.arm.wall_mu = cfg.wall.incline;
+    pcfg.arm.wall_yaw = cfg.wall.yaw;  // [rad] (host_sim/planner sagittal_wall.hpp)
     // The same checks for a run and for --check: one rule set, before anything is opened.
     try {
         if (planner_mode == "internal") wb::trial::check_planner_config(pcfg);
