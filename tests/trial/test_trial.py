@@ -54,7 +54,7 @@ def test_paper_trial_reaches_the_wall_and_does_not_fall(inproc_trial):
 
 COMPARED = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
             "final_pelvis_pitch_rad", "max_torso_pitch_rad", "final_torso_pitch_rad",
-            "max_waist_flexion_rad", "max_waist_extension_rad", "peak_hand_force_N",
+            "max_abs_torso_roll_rad", "final_torso_roll_rad", "max_waist_flexion_rad", "max_waist_extension_rad", "peak_hand_force_N",
             "peak_hand_wall_force_N", "physics", "theta_th_rad", "max_lean_rad",
             "trigger_time_s", "contact_time_s", "final_plan", "alpha_range", "rejected_frames",
             "decode_errors")

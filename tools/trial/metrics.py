@@ -16,7 +16,8 @@ from .series import Trial
 ARMS = {0: "right", 1: "left"}
 KEYS = ("fell", "fall_time_s", "fall_reason", "theta_th_rad", "max_lean_rad", "trigger_time_s",
         "contact_time_s", "max_pelvis_pitch_rad", "final_pelvis_pitch_rad", "max_torso_pitch_rad",
-        "final_torso_pitch_rad", "max_waist_flexion_rad",
+        "final_torso_pitch_rad", "max_abs_torso_roll_rad", "final_torso_roll_rad",
+        "max_waist_flexion_rad",
         "max_waist_extension_rad", "peak_hand_force_N",
         "peak_hand_wall_force_N", "physics", "optimization", "final_plan", "alpha_range",
         "alpha_in_contact", "contacts_s", "rejected_frames", "board_safe_s", "board_power", "decode_errors", "duration_s", "messages",
@@ -336,6 +337,10 @@ def compute(tr: Trial) -> dict:
         "final_pelvis_pitch_rad": float(tr.pitch[-1]) if n else None,
         "max_torso_pitch_rad": float(tr.torso_pitch.max()) if n else None,
         "final_torso_pitch_rad": float(tr.torso_pitch[-1]) if n else None,
+        "max_abs_torso_roll_rad": (float(np.nanmax(np.abs(tr.torso_roll)))
+                                   if n and np.isfinite(tr.torso_roll).any() else None),
+        "final_torso_roll_rad": (float(tr.torso_roll[-1])
+                                 if n and math.isfinite(tr.torso_roll[-1]) else None),
         "max_waist_flexion_rad": (float(max(0.0, np.nanmax(tr.waist_pitch)))
                                   if n and np.isfinite(tr.waist_pitch).any() else None),
         "max_waist_extension_rad": (float(max(0.0, np.nanmax(-tr.waist_pitch)))

@@ -114,6 +114,8 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
                                                  m["final_pelvis_pitch_rad"]]),
              ("max / final torso pitch [rad]", [m["max_torso_pitch_rad"],
                                                 m["final_torso_pitch_rad"]]),
+             ("max abs / final torso roll [rad]", [m.get("max_abs_torso_roll_rad"),
+                                                   m.get("final_torso_roll_rad")]),
              ("max waist flexion / extension [rad]", [m["max_waist_flexion_rad"],
                                                       m["max_waist_extension_rad"]])]
     for name in ARMS.values():

@@ -47,7 +47,7 @@ from . import paths, pil, runner
 ROOT = runner.ROOT
 SUMMARY_KEYS_SIM = ("fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
                     "final_pelvis_pitch_rad", "max_torso_pitch_rad", "final_torso_pitch_rad",
-                    "max_waist_flexion_rad",
+                    "max_abs_torso_roll_rad", "final_torso_roll_rad", "max_waist_flexion_rad",
                     "max_waist_extension_rad", "peak_hand_force_N", "peak_hand_wall_force_N",
                     "physics")
 SUMMARY_KEYS_PLANNER = ("theta_th_rad", "max_lean_rad", "trigger_time_s", "contact_time_s",

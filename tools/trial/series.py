@@ -39,6 +39,7 @@ class SlimState(NamedTuple):
     point_names: tuple
     points: tuple
     board_state: tuple = (-1, -1, -1, -1)  # per node 1..4, as its ACTUATOR frame said
+    torso_roll: float = math.nan  # chest roll in the world (NaN: a log from before the field)
 
 
 class SlimStatus(NamedTuple):
@@ -77,7 +78,8 @@ def _make_slim_state():
                          int(m.friction_violations), int(m.friction_redos),
                          tuple(float(x) for x in m.trunk_quat), arm_q, names_cache[1],
                          names_cache[0], tuple(tuple(r) for r in m.points),
-                         tuple(int(x) for x in getattr(m, "board_state", (-1,) * 4)))
+                         tuple(int(x) for x in getattr(m, "board_state", (-1,) * 4)),
+                         float(getattr(m, "torso_roll", math.nan)))
     return slim
 
 
@@ -114,6 +116,7 @@ class Trial:
     t: np.ndarray                 # state times [s]
     pitch: np.ndarray             # pelvis (IMU) pitch
     torso_pitch: np.ndarray
+    torso_roll: np.ndarray        # chest roll in the world (NaN in logs from before the field)
     waist_pitch: np.ndarray       # URDF WaistLat angle
     fallen: np.ndarray
     hand_force: np.ndarray        # (n, 2, 3)
@@ -261,6 +264,7 @@ def build(log: LogRead) -> Trial:
         saturated[name] = saturated.get(name, np.zeros(len(st), bool)) | (dsat[:, k] != 0)
     tr = Trial(log=log, t=t, pitch=np.array([s.pitch for s in st], float),
                torso_pitch=np.array([s.torso_pitch for s in st], float),
+               torso_roll=np.array([s.torso_roll for s in st], float),
                waist_pitch=np.array([s.waist_pitch for s in st], float),
                fallen=np.array([s.fallen for s in st], bool),
                hand_force=_arr([s.hand_force for s in st], (2, 3)),

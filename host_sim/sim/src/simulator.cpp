@@ -380,9 +380,9 @@ void Simulator::step() {
     s.robot->sync();
     s.forces = s.contacts->forces();
     const Eigen::Isometry3d pelvis = s.robot->link_pose(s.waist);
+    const Eigen::Matrix3d torso = s.robot->link_pose(s.torso).linear();
     s.fall.update(s.t(), body_pitch(pelvis.linear()), body_roll(pelvis.linear()),
-                  body_pitch(s.robot->link_pose(s.torso).linear()), pelvis.translation().z(),
-                  s.forces);
+                  body_pitch(torso), body_roll(torso), pelvis.translation().z(), s.forces);
 }
 
 SimState Simulator::sense() const {
@@ -415,6 +415,7 @@ RobotTruth Simulator::truth() const {
     r.pelvis_pitch = body_pitch(r.pelvis.linear());
     r.pelvis_roll = body_roll(r.pelvis.linear());
     r.torso_pitch = body_pitch(r.trunk.linear());
+    r.torso_roll = body_roll(r.trunk.linear());
     r.com = s.robot->com();
     r.com_velocity = s.robot->com_velocity();
     const int nj = s.robot->num_joints();

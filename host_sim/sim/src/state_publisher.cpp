@@ -36,6 +36,7 @@ wallbrace::robot_state_t make_state_message(const Simulator& sim, int64_t seq) {
     m.pelvis_pitch = t.pelvis_pitch;
     m.pelvis_roll = t.pelvis_roll;
     m.torso_pitch = t.torso_pitch;
+    m.torso_roll = t.torso_roll;
     put3(m.pelvis_pos, t.pelvis.translation());
     put3(m.trunk_pos, t.trunk.translation());
     put_quat(m.trunk_quat, Eigen::Quaterniond(t.trunk.linear()));

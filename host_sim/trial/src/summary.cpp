@@ -35,6 +35,8 @@ void StateRecord::on_state(const wallbrace::robot_state_t& s) {
   t_ = static_cast<double>(s.utime) * 1e-6;
   pelvis_.add(s.pelvis_pitch);
   torso_.add(s.torso_pitch);
+  torso_roll_.add(std::fabs(s.torso_roll));  // either side
+  final_torso_roll_ = s.torso_roll;
   if (s.joint_names != names_) {
     names_ = s.joint_names;
     saturated_.assign(names_.size(), 0);
@@ -101,6 +103,8 @@ std::string sim_summary_json(const StateRecord& r, const sim::FallStatus& fall) 
   w["final_pelvis_pitch_rad"] = r.pelvis_pitch().final;
   w["max_torso_pitch_rad"] = r.count() ? r.torso_pitch().max : 0.0;
   w["final_torso_pitch_rad"] = r.torso_pitch().final;
+  w["max_abs_torso_roll_rad"] = r.count() ? r.torso_roll_magnitude().max : 0.0;
+  w["final_torso_roll_rad"] = r.final_torso_roll();
   w["max_waist_flexion_rad"] = r.max_waist_flexion();
   w["max_waist_extension_rad"] = r.max_waist_extension();
   w["peak_hand_force_N"]["right"] = r.peak_hand_force()[0];

@@ -50,7 +50,7 @@ struct RobotTruth {
     ImuReading imu;                          // pelvis (Waist) IMU
     Eigen::Isometry3d pelvis, trunk;         // Waist and DWYTorso link poses
     double pelvis_pitch = 0, pelvis_roll = 0;
-    double torso_pitch = 0;                  // DWYTorso (chest) pitch in the world
+    double torso_pitch = 0, torso_roll = 0;  // DWYTorso (chest) pitch and roll in the world
     Eigen::Vector3d com, com_velocity;
     std::vector<double> q, qd, tau;          // per model joint; tau = drive/spring torque
     std::vector<double> effort;              // per model joint: its drive's force bound (URDF

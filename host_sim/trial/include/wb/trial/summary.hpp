@@ -35,6 +35,8 @@ class StateRecord {
   };
   const Extreme& pelvis_pitch() const { return pelvis_; }
   const Extreme& torso_pitch() const { return torso_; }
+  const Extreme& torso_roll_magnitude() const { return torso_roll_; }  // of |torso roll|
+  double final_torso_roll() const { return final_torso_roll_; }
   // the waist pitch joint (URDF WaistLat): flexion = forward (positive), extension = backward
   double max_waist_flexion() const { return max_waist_flex_; }
   double max_waist_extension() const { return max_waist_ext_; }
@@ -54,7 +56,8 @@ class StateRecord {
   sim::ScenarioConfig cfg_;
   long n_ = 0;
   double t_ = 0;
-  Extreme pelvis_, torso_;
+  Extreme pelvis_, torso_, torso_roll_;
+  double final_torso_roll_ = 0;
   double max_waist_flex_ = 0, max_waist_ext_ = 0;
   std::array<double, 2> peak_force_{{0, 0}}, peak_normal_{{0, 0}}, peak_tangential_{{0, 0}};
   std::array<double, 2> peak_foot_{{0, 0}};
@@ -73,6 +76,7 @@ bool inside_friction_pyramid(const WallForce& w, double mu);
 
 // {"fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
 //  "final_pelvis_pitch_rad", "max_torso_pitch_rad", "final_torso_pitch_rad",
+//  "max_abs_torso_roll_rad", "final_torso_roll_rad",
 //  "max_waist_flexion_rad", "max_waist_extension_rad", "peak_hand_force_N": {"right", "left"},
 //  "peak_hand_wall_force_N": {"right": {"normal", "tangential"}, "left": ...},
 //  "physics": {...}, "states"}
