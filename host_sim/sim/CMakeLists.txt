@@ -2,7 +2,8 @@
 #   wb_sim      the library: URDF model, ODE bodies/joints/contacts, SEA emulation, stabilizer,
 #               pushes, fall criterion, LCM state publisher
 #   sim-bench   sim seconds per wall second of a 5 s push trial, default vs old setting, JSON
-# Tests (ctest, tests/sim): sim_model, sim_freefall, sim_sea, sim_stand, sim_push, sim_solver,
+# Tests (ctest, tests/sim): sim_model, sim_freefall, sim_sea, sim_stand, sim_push, sim_lateral
+# (the waist roll loop under lateral pushes, the sideways fall), sim_solver,
 # sim_tree (TreeStep against dWorldStep), sim_friction (the friction fixed point where it stops
 # short), sim_lcm.
 find_package(PkgConfig REQUIRED)
@@ -48,7 +49,7 @@ set_target_properties(sim-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 
 # Tests live in tests/sim (owned here, registered here: tests/CMakeLists.txt is the lead's).
 set(WB_SIM_TESTS ${WB_ROOT}/tests/sim)
-foreach(t model freefall sea stand push solver tree friction lcm)
+foreach(t model freefall sea stand push lateral solver tree friction lcm)
   add_executable(test_sim_${t} ${WB_SIM_TESTS}/test_sim_${t}.cpp)
   target_include_directories(test_sim_${t} PRIVATE ${WB_ROOT}/tests/support)
   target_link_libraries(test_sim_${t} wb_sim)

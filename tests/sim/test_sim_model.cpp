@@ -139,7 +139,11 @@ void ode_build_rigid() {
     {
         ServoConfig sc;
         OdeRobot r(w, m, q, root, sc, 0.001, rigid);
-        CHECK(r.num_ode_bodies() == static_cast<int>(m.bodies().size()) - 8);
+        // Each rigid joint merges its child body into its parent's (7 by default: WaistSag is
+        // live since the waist roll loop).
+        const int n_rigid = static_cast<int>(ScenarioConfig{}.solver.rigid_joints.size());
+        CHECK(n_rigid == 7);
+        CHECK(r.num_ode_bodies() == static_cast<int>(m.bodies().size()) - n_rigid);
         const std::vector<Eigen::Isometry3d> fk = m.forward_kinematics(q, root);
         CHECK_LE(worst_pose_error(r, fk), 1e-9);
         for (size_t j = 0; j < q.size(); ++j) {

@@ -67,11 +67,16 @@ std::string describe(const ScenarioConfig& c) {
     const StabilizerConfig& b = c.stabilizer;
     o << "[stabilizer]\nenabled = " << (b.enabled ? "true" : "false")
       << "\nfilter_hz = " << num(b.filter_hz) << "\nankle_kp = " << num(b.ankle_kp)
-      << "\nankle_kd = " << num(b.ankle_kd) << "\nhip_kp = " << num(b.hip_kp)
+      << "\nankle_kd = " << num(b.ankle_kd) << "\nlateral_kp = " << num(b.lateral_kp)
+      << "\nlateral_kd = " << num(b.lateral_kd) << "\nhip_kp = " << num(b.hip_kp)
       << "\nhip_kd = " << num(b.hip_kd) << "\nmax_offset = " << num(b.max_offset)
       << "\nheight_hold = " << (b.height_hold ? "true" : "false")
       << "\nwaist_kp = " << num(b.waist_kp) << "\nwaist_kd = " << num(b.waist_kd)
-      << "\nwaist_max_offset = " << num(b.waist_max_offset) << "\n";
+      << "\nwaist_max_offset = " << num(b.waist_max_offset)
+      << "\nwaist_roll_loop = " << (b.waist_roll_loop ? "true" : "false")
+      << "\nwaist_roll_kp = " << num(b.waist_roll_kp)
+      << "\nwaist_roll_kd = " << num(b.waist_roll_kd)
+      << "\nwaist_roll_max_offset = " << num(b.waist_roll_max_offset) << "\n";
     const PostureConfig& p = c.posture;
     o << "[posture]\nhip_pitch = " << num(p.hip_pitch) << "\nknee = " << num(p.knee)
       << "\nankle_pitch = " << num(p.ankle_pitch)

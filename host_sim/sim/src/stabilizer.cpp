@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace wb::sim {
 
@@ -56,6 +57,14 @@ Stabilizer::Stabilizer(const StabilizerConfig& c, const RobotModel& m,
         nominal_.push_back(0.0);
     }
     waist_pitch_ = need(m, "WaistLat");
+    waist_roll_ = need(m, "WaistSag");
+    // The roll the joint gives the torso per rad: its axis' x component in the pelvis frame
+    // (0.94 on the 2013 URDF; the joint frame is parallel to the pelvis' at q = 0). A joint
+    // that barely rolls cannot hold the torso erect in roll.
+    roll_per_rad_ = m.joints()[waist_roll_].axis.x();
+    if (c.waist_roll_loop && !(std::fabs(roll_per_rad_) > 0.5))
+        throw std::runtime_error("stabilizer: WaistSag's axis is not a roll axis (x component " +
+                                 std::to_string(roll_per_rad_) + ")");
     l_thigh_ = segment(m, legs_[0].hip, legs_[0].knee);
     l_shank_ = segment(m, legs_[0].knee, legs_[0].ankle);
     // Nominal: upright pelvis, feet flat, so shank pitch = -ankle and thigh = hip pitch.
@@ -67,6 +76,7 @@ Stabilizer::Stabilizer(const StabilizerConfig& c, const RobotModel& m,
 
 bool Stabilizer::adjusts(int joint) const {
     if (joint == waist_pitch_) return true;
+    if (joint == waist_roll_) return c_.waist_roll_loop;
     for (const Leg& g : legs_)
         for (int j : {g.hip, g.knee, g.ankle, g.hip_roll, g.ankle_roll})
             if (j == joint) return true;
@@ -104,13 +114,20 @@ void Stabilizer::update(const ImuReading& imu, const std::vector<double>& q,
         target[slot(g.hip)] = hip;
         target[slot(g.ankle)] =
             nominal_[slot(g.ankle)] + bound(c_.ankle_kp * (a_s - a_s0_) + c_.ankle_kd * a_s_rate);
-        const double roll = bound(c_.ankle_kp * phi + c_.ankle_kd * phi_rate);
+        const double roll = bound(c_.lateral_kp * phi + c_.lateral_kd * phi_rate);
         target[slot(g.ankle_roll)] = nominal_[slot(g.ankle_roll)] + roll;
         target[slot(g.hip_roll)] = nominal_[slot(g.hip_roll)] + roll;
     }
     target[slot(waist_pitch_)] =
         nominal_[slot(waist_pitch_)] - std::clamp(c_.waist_kp * theta + c_.waist_kd * theta_d_rate,
                                                   -c_.waist_max_offset, c_.waist_max_offset);
+    // Roll as pitch: torso roll ~ phi + roll_per_rad_ q_r, so q_r* = -(Kr phi + Dr phi') /
+    // roll_per_rad_ cancels the pelvis roll (bounded inside the joint's limit).
+    if (c_.waist_roll_loop)
+        target[slot(waist_roll_)] =
+            nominal_[slot(waist_roll_)] -
+            std::clamp((c_.waist_roll_kp * phi + c_.waist_roll_kd * phi_rate) / roll_per_rad_,
+                       -c_.waist_roll_max_offset, c_.waist_roll_max_offset);
     for (size_t i = 0; i < target.size(); ++i) {
         filtered_[i] = first_ ? target[i] : filtered_[i] + alpha_ * (target[i] - filtered_[i]);
         setpoint_[i] = filtered_[i];

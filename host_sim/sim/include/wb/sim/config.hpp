@@ -110,6 +110,14 @@ struct StabilizerConfig {
     // past the heel (measured: Ka = 0.6 falls backward, Ka = 0 recovers).
     double ankle_kp = 0.0;            // [rad/rad]
     double ankle_kd = 0.3;            // [rad/(rad/s)]
+    // Ankle and hip roll offset per rad (and rad/s) of pelvis roll (the lateral leg part). It
+    // shared the sagittal ankle's 0 and 0.3 until the waist roll loop; reviewed under lateral
+    // pushes (README "Lower-body stabilizer"), the 0.3 s rate term pumps the foot-to-foot
+    // rocking (measured, 8 N s at the chest with the roll loop: pelvis roll peaks 0.035, 0.044,
+    // 0.062 rad at 1, 2, 2.75 s; 0.6 s: falls; 0.1 s and 0: decays to 1e-4 rad by 3 s), so it
+    // is 0 (design: the hip and ankle roll servo springs alone restore, as Ka = 0 in pitch).
+    double lateral_kp = 0.0;          // [rad/rad]
+    double lateral_kd = 0.0;          // [rad/(rad/s)]
     double hip_kp = 0.3;              // [rad/rad] hip offset: trunk upright
     double hip_kd = 0.06;             // [rad/(rad/s)] slows the trunk attitude change
     double max_offset = 0.12;         // [rad] bound of every leg offset (authority)
@@ -120,6 +128,15 @@ struct StabilizerConfig {
     double waist_kp = 1.0;            // [rad/rad] (design: full compensation)
     double waist_kd = 0.02;           // [rad/(rad/s)] (design: leads the 8 Hz filter's lag)
     double waist_max_offset = 0.30;   // [rad] inside WaistLat's -0.349 rad limit
+    // The same in roll: the waist roll joint (URDF WaistSag, axis (0.94, 0, 0.34) in the pelvis
+    // frame: its roll component is 0.94) cancels the measured pelvis roll, q_r* = -(Kr phi +
+    // Dr phi') / 0.94, so the torso's world roll phi + 0.94 q_r stays near zero. Off: WaistSag
+    // is a servo held at 0 relative to the pelvis (and may then be made rigid, rigid_joints).
+    bool waist_roll_loop = true;
+    double waist_roll_kp = 1.0;         // [rad/rad] (design: full compensation, as waist_kp)
+    double waist_roll_kd = 0.02;        // [rad/(rad/s)] (design: as waist_kd, the filter's lag)
+    double waist_roll_max_offset = 0.45;  // [rad] inside WaistSag's +-0.5236 rad limit (the
+                                          // pitch bound's 86 % of its limit side)
 };
 
 // Initial posture [rad], URDF sign convention (README "Sign conventions").
@@ -160,7 +177,7 @@ struct SolverConfig {
     // setpoint never changes in a trial belong here (README "Rigid held joints"); an empty list
     // is the full 23-joint model.
     std::vector<std::string> rigid_joints = {"RShLat", "RShYaw", "LShLat", "LShYaw",
-                                             "RHipYaw", "LHipYaw", "WaistSag", "WaistYaw"};
+                                             "RHipYaw", "LHipYaw", "WaistYaw"};
 };
 
 struct ScenarioConfig {

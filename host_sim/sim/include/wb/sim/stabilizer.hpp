@@ -10,9 +10,13 @@
 //             q_knee* = a_s - a_t,  q_hip* = a_t - theta_d,  theta_d = -(Kh theta + Dh theta')
 //             (pelvis attitude target against the measured motion: (2))
 //   ankle:    q_ank* = q_ank0 + Ka (a_s - a_s0) + Da a_s'   (ankle strategy, bounded)
-//   lateral:  ankle and hip roll offsets Ka phi + Da phi' (phi: pelvis roll), bounded
+//   lateral:  ankle and hip roll offsets Kl phi + Dl phi' (phi: pelvis roll), bounded; both 0
+//             by default (a rate term pumps the foot-to-foot rocking: config.hpp)
 //   waist:    q_w* = -(Kw theta + Dw theta'), bounded by waist_max_offset: the waist pitch
 //             joint (URDF WaistLat) keeps the upper body erect (torso pitch = theta + q_w)
+//   waist roll: q_r* = -(Kr phi + Dr phi') / a_x, bounded by waist_roll_max_offset: the waist
+//             roll joint (URDF WaistSag, axis roll component a_x = 0.94) keeps the upper body
+//             erect in roll (torso roll = phi + a_x q_r; its yaw component 0.34 q_r is left)
 // Every offset from the nominal posture is bounded by max_offset (finite authority) and the
 // setpoints pass a first-order low-pass at filter_hz (3). The restoring torque is the ankle
 // servo's (the 395 Nm/rad leg springs), which the foot can only transmit while the centre of
@@ -46,7 +50,8 @@ public:
     const std::vector<int>& joints() const { return joints_; }
     const std::vector<double>& setpoints() const { return setpoint_; }  // per joints()
     const std::vector<double>& nominal() const { return nominal_; }
-    // Whether update() ever moves joint's setpoint off its nominal (waist and hip yaw: never).
+    // Whether update() ever moves joint's setpoint off its nominal (waist and hip yaw: never;
+    // waist roll: only with waist_roll_loop).
     bool adjusts(int joint) const;
     void update(const ImuReading& imu, const std::vector<double>& q,
                 const std::vector<double>& qd);
@@ -62,6 +67,8 @@ private:
     double l_thigh_, l_shank_, z0_, a_s0_;
     std::vector<Leg> legs_;
     int waist_pitch_ = -1;  // WaistLat (the 2013 URDF's names are swapped: README)
+    int waist_roll_ = -1;   // WaistSag
+    double roll_per_rad_ = 1;  // torso roll per rad of WaistSag (its axis' x component)
     std::vector<int> joints_;
     std::vector<double> nominal_, setpoint_, filtered_;
     bool first_ = true;
