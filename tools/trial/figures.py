@@ -124,7 +124,8 @@ def ellipses(tr: Trial, out: Path) -> str | None:
     for p in tr.plans:
         plans.setdefault(p.arm, p)
     if not plans:
-        return "no WB_PLAN message (the trigger did not fire)"
+        return ("no WB_PLAN message (the trigger did not fire, or no arm planned: a wall "
+                "parallel to the arms)")
     arms = sorted(plans)
     fig, axes = plt.subplots(1, len(arms), figsize=(6 * len(arms), 6), squeeze=False)
     for ax, arm in zip(axes[0], arms):
@@ -334,6 +335,10 @@ def key_frame_indices(tr: Trial, n: int) -> list[int]:
             spans.append((on, t1))
         for a, b in spans:
             want += [a + 0.02, 0.5 * (a + b)]
+    # an arm link (not a hand) meeting a wall: a side wall the planar arms cannot reach
+    arm_on = np.linalg.norm(tr.arm_wall_force, axis=1) > 0
+    for k in np.flatnonzero(np.diff(np.concatenate([[0], arm_on.astype(int)])) == 1)[:2]:
+        want.append(float(tr.t[k]) + 0.01)
     if tr.fallen.any():
         want.append(float(tr.t[np.argmax(tr.fallen)]))
     want = sorted(w for w in want if t0 <= w <= t1)
@@ -357,8 +362,11 @@ def _on_wall(tr: Trial, i: int) -> str:
     """Which hands the wall pushes on in state i (ground truth)."""
     f = np.linalg.norm(tr.hand_wall_force[i], axis=1) > 0
     hands = [name for arm, name in ARM_NAMES.items() if f[arm]]
-    return "hands on the wall" if len(hands) == 2 else (f"{hands[0]} hand on the wall"
+    text = "hands on the wall" if len(hands) == 2 else (f"{hands[0]} hand on the wall"
                                                        if hands else "")
+    if np.linalg.norm(tr.arm_wall_force[i]) > 0:  # an upper arm or forearm (NaN: unknown)
+        text = ", ".join(x for x in (text, "arm on the wall") if x)
+    return text
 
 
 def filmstrip(tr: Trial, out: Path, n: int = 12) -> str | None:

@@ -162,6 +162,13 @@ def physics(tr: Trial) -> dict:
                                if n and a.any()}
     out["peak_foot_force_N"] = {name: (float(tr.foot_fz[:, arm].max()) if n else None)
                                 for arm, name in ARMS.items()}
+    # the arm links but the hands on a wall (an upper arm leaning on a side wall): ground truth
+    # (the summary's C++ StateRecord the same; None for a log from before the field)
+    f = np.linalg.norm(tr.arm_wall_force, axis=1) if n else np.zeros(0)
+    known = bool(np.isfinite(f).all())
+    out["arm_links_on_wall_s"] = ([list(s) for s in force_spans(tr.t, f > 0)] if known
+                                  else None)
+    out["peak_arm_link_wall_force_N"] = (float(f.max()) if n else 0.0) if known else None
     return out
 
 
@@ -220,9 +227,13 @@ def wall_force_spans(tr: Trial, arm: int) -> list[tuple[float, float]]:
     last) state time of each."""
     if not len(tr.t):
         return []
-    on = np.linalg.norm(tr.hand_wall_force[:, arm], axis=1) > 0
+    return force_spans(tr.t, np.linalg.norm(tr.hand_wall_force[:, arm], axis=1) > 0)
+
+
+def force_spans(t: np.ndarray, on: np.ndarray) -> list[tuple[float, float]]:
+    """(first, last) time of each run of True in `on`."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], on.astype(int), [0]])))
-    return [(float(tr.t[a]), float(tr.t[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
+    return [(float(t[a]), float(t[b - 1])) for a, b in zip(edges[::2], edges[1::2])]
 
 
 def contact_truth(tr: Trial) -> dict:

@@ -24,6 +24,13 @@ FIGURE_TITLES = {
 }
 
 
+def _spans_text(spans) -> str:
+    """[[a, b], ...] as 'a-b, ...' s; 'none' for no span, '–' when unknown."""
+    if spans is None:
+        return "–"
+    return ", ".join(f"{a:.3f}-{b:.3f}" for a, b in spans) or "none"
+
+
 def _fmt(v) -> str:
     if v is None:
         return "–"
@@ -154,7 +161,10 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
             f"| extra solves for the friction bounds | {ph['friction_redos']} |",
             f"| arm drive torques outside the drive's envelope | "
             f"{_fmt(ph['drive_envelope_violations'])} |",
-            f"| peak vertical foot force [N] | {_fmt(ph['peak_foot_force_N'])} |"]
+            f"| peak vertical foot force [N] | {_fmt(ph['peak_foot_force_N'])} |",
+            f"| arm links (not the hands) on a wall [s], peak force [N] | "
+            f"{_spans_text(ph.get('arm_links_on_wall_s'))}, "
+            f"{_fmt(ph.get('peak_arm_link_wall_force_N'))} |"]
     rc = d.get("reach") or {}
     for name in ARMS.values():
         r = rc.get(name)
@@ -192,7 +202,9 @@ def _metrics_section(m: dict, d: dict) -> list[str]:
     opt = m["optimization"]
     out += ["### Optimization (first WB_PLAN of the right arm)", ""]
     if opt is None:
-        out += ["No WB_PLAN message: the trigger did not fire (or its plan is not in the log).", ""]
+        out += ["No WB_PLAN message: the trigger did not fire, or no arm planned (a wall parallel "
+                "to the planar arms: the optimization events say so), or its plan is not in the "
+                "log.", ""]
     else:
         out += ["| field | value |", "|---|---|"]
         out += [f"| {k} | {_fmt(v)} |" for k, v in opt.items()]

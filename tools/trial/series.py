@@ -41,6 +41,7 @@ class SlimState(NamedTuple):
     points: tuple
     board_state: tuple = (-1, -1, -1, -1)  # per node 1..4, as its ACTUATOR frame said
     torso_roll: float = math.nan  # chest roll in the world (NaN: a log from before the field)
+    arm_wall_force: tuple = (math.nan,) * 3  # walls on the arm links but the hands (NaN: before)
 
 
 class SlimStatus(NamedTuple):
@@ -80,7 +81,8 @@ def _make_slim_state():
                          tuple(float(x) for x in m.trunk_quat), arm_q, names_cache[1],
                          names_cache[0], tuple(tuple(r) for r in m.points),
                          tuple(int(x) for x in getattr(m, "board_state", (-1,) * 4)),
-                         float(getattr(m, "torso_roll", math.nan)))
+                         float(getattr(m, "torso_roll", math.nan)),
+                         tuple(float(x) for x in getattr(m, "arm_wall_force", (math.nan,) * 3)))
     return slim
 
 
@@ -122,6 +124,7 @@ class Trial:
     fallen: np.ndarray
     hand_force: np.ndarray        # (n, 2, 3)
     hand_wall_force: np.ndarray   # (n, 2, 3)
+    arm_wall_force: np.ndarray    # (n, 3) the walls on the arm links but the hands
     hand_pos: np.ndarray          # (n, 2, 3)
     foot_fz: np.ndarray           # (n, 2)
     drive_torque: np.ndarray      # (n, 4) realized arm motor torque [Nm]
@@ -152,10 +155,17 @@ class Trial:
     walls: list[dict] = field(default_factory=list)
 
     def wall_x(self, z: np.ndarray) -> np.ndarray | None:
-        """World x of the wall line at heights z (None when there is no wall or it is unknown)."""
+        """World x of the wall line at heights z in the world's x-z plane (y = 0, the robot's
+        start): the primary wall's plane cut there (tools/trial/walls.py). None when there is
+        no wall, it is unknown, or it is parallel to that plane (a wall at the robot's side)."""
         w = self.wall
         if not w or not w["present"]:
             return None
+        if self.walls:
+            nx, _, nz = self.walls[0]["n"]
+            if abs(nx) < 1e-6:
+                return None
+            return (self.walls[0]["d"] - nz * np.asarray(z, float)) / nx
         return w["x_sh0"] + w["rho"] + w["mu"] * (np.asarray(z) - w["z_sh0"])
 
     def first_event(self, kind: str, arm: int | None = None, sim: bool = False) -> Any | None:
@@ -273,6 +283,7 @@ def build(log: LogRead) -> Trial:
                fallen=np.array([s.fallen for s in st], bool),
                hand_force=_arr([s.hand_force for s in st], (2, 3)),
                hand_wall_force=_arr([s.hand_wall_force for s in st], (2, 3)),
+               arm_wall_force=_arr([s.arm_wall_force for s in st], (3,)),
                hand_pos=_arr([s.hand_pos for s in st], (2, 3)),
                foot_fz=_arr([s.foot_fz for s in st], (2,)), drive_torque=drive,
                drive_speed=speed, drive_saturation=dsat, saturated=saturated,

@@ -66,6 +66,7 @@ wallbrace::robot_state_t make_state_message(const Simulator& sim, int64_t seq) {
         put3(m.hand_wall_force[i], f.wall[hands[i]]);
         put3(m.foot_force[i], f.floor[feet[i]] + f.wall[feet[i]]);
     }
+    put3(m.arm_wall_force, f.wall[static_cast<int>(Part::Arm)]);
     put3(m.trunk_wall_force, f.wall[static_cast<int>(Part::Trunk)]);
     m.friction_violations = f.friction_violations;
     m.friction_redos = f.friction_redos;

@@ -15,11 +15,12 @@ namespace wb::trial {
 
 StateRecord::StateRecord(const sim::ScenarioConfig& cfg) : cfg_(cfg) {}
 
-WallForce wall_force_components(const Eigen::Vector3d& f, double incline) {
-  // The wall's normal toward the robot, n = (-1, 0, mu) / sqrt(1 + mu^2); t1 = z in the wall
-  // plane (up the wall); t2 = n x t1 (lateral), as the simulation's contact model sets them.
+WallForce wall_force_components(const Eigen::Vector3d& f, double incline, double yaw) {
+  // The wall's normal toward the robot, n = (mu z - n_h) / sqrt(1 + mu^2) with n_h = (cos yaw,
+  // sin yaw, 0); t1 = z in the wall plane (up the wall); t2 = n x t1 (lateral), as the
+  // simulation's contact model sets them (host_sim/sim README "Walls").
   const double k = std::sqrt(1 + incline * incline);
-  const Eigen::Vector3d n(-1 / k, 0, incline / k);
+  const Eigen::Vector3d n(-std::cos(yaw) / k, -std::sin(yaw) / k, incline / k);
   const Eigen::Vector3d t1 = (Eigen::Vector3d::UnitZ() - n.z() * n).normalized();
   const Eigen::Vector3d t2 = n.cross(t1);
   return {f.dot(n), f.dot(t1), f.dot(t2)};
@@ -62,7 +63,7 @@ void StateRecord::on_state(const wallbrace::robot_state_t& s) {
     peak_force_[h] = std::max(peak_force_[h], std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]));
     const Eigen::Vector3d wf(s.hand_wall_force[h][0], s.hand_wall_force[h][1],
                              s.hand_wall_force[h][2]);
-    const WallForce w = wall_force_components(wf, cfg_.wall.incline);
+    const WallForce w = wall_force_components(wf, cfg_.wall.incline, cfg_.wall.yaw);
     peak_normal_[h] = std::max(peak_normal_[h], w.normal);
     peak_tangential_[h] = std::max(peak_tangential_[h], std::hypot(w.up, w.lateral));
     if (wf.norm() > 0 && !inside_friction_pyramid(w, cfg_.wall.friction)) ++friction_violations_;
@@ -70,6 +71,17 @@ void StateRecord::on_state(const wallbrace::robot_state_t& s) {
   }
   sim_violations_ += s.friction_violations;
   redos_ += s.friction_redos;
+  // the arm links but the hands on a wall: the stretches and the peak
+  const double fa = std::sqrt(s.arm_wall_force[0] * s.arm_wall_force[0] +
+                              s.arm_wall_force[1] * s.arm_wall_force[1] +
+                              s.arm_wall_force[2] * s.arm_wall_force[2]);
+  peak_arm_wall_ = std::max(peak_arm_wall_, fa);
+  const double t = static_cast<double>(s.utime) * 1e-6;
+  if (fa > 0) {
+    if (arm_on_wall_.empty() || !arm_touching_) arm_on_wall_.push_back({t, t});
+    arm_on_wall_.back()[1] = t;
+  }
+  arm_touching_ = fa > 0;
 }
 
 std::vector<std::pair<std::string, double>> StateRecord::drive_saturation() const {
@@ -127,6 +139,9 @@ std::string sim_summary_json(const StateRecord& r, const sim::FallStatus& fall) 
     if (frac > 0) ph["drive_saturation"][name] = frac;
   ph["peak_foot_force_N"]["right"] = r.peak_foot_force()[0];
   ph["peak_foot_force_N"]["left"] = r.peak_foot_force()[1];
+  ph["arm_links_on_wall_s"] = Json::array();
+  for (const auto& span : r.arm_links_on_wall()) ph["arm_links_on_wall_s"].push_back(span);
+  ph["peak_arm_link_wall_force_N"] = r.peak_arm_link_wall_force();
   w["states"] = r.count();
   return dump(w);
 }

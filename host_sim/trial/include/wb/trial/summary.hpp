@@ -44,6 +44,10 @@ class StateRecord {
   const std::array<double, 2>& peak_hand_normal() const { return peak_normal_; }
   const std::array<double, 2>& peak_hand_tangential() const { return peak_tangential_; }
   const std::array<double, 2>& peak_foot_force() const { return peak_foot_; }
+  // the arm links but the hands on a wall (robot_state_t arm_wall_force): [first, last] state
+  // time of each stretch with a force, and the peak force [N]
+  const std::vector<std::array<double, 2>>& arm_links_on_wall() const { return arm_on_wall_; }
+  double peak_arm_link_wall_force() const { return peak_arm_wall_; }
   long friction_violations() const { return friction_violations_; }
   long friction_violation_points() const { return sim_violations_; }
   long friction_redos() const { return redos_; }
@@ -61,17 +65,21 @@ class StateRecord {
   double max_waist_flex_ = 0, max_waist_ext_ = 0;
   std::array<double, 2> peak_force_{{0, 0}}, peak_normal_{{0, 0}}, peak_tangential_{{0, 0}};
   std::array<double, 2> peak_foot_{{0, 0}};
+  std::vector<std::array<double, 2>> arm_on_wall_;
+  bool arm_touching_ = false;
+  double peak_arm_wall_ = 0;
   long friction_violations_ = 0, sim_violations_ = 0, redos_ = 0, envelope_violations_ = 0;
   std::vector<std::string> names_;
   std::vector<long> saturated_;  // per joint of the message
 };
 
 // Friction pyramid check of one wall force f on the robot (the simulation's model, contact.hpp:
-// axes t1 = up the wall, t2 = lateral, |f.t1|, |f.t2| <= mu f.n within 1 uN + 0.1%).
+// axes t1 = up the wall, t2 = lateral, |f.t1|, |f.t2| <= mu f.n within 1 uN + 0.1%), for the
+// primary wall at its incline and yaw.
 struct WallForce {
     double normal, up, lateral;
 };
-WallForce wall_force_components(const Eigen::Vector3d& f, double incline);
+WallForce wall_force_components(const Eigen::Vector3d& f, double incline, double yaw);
 bool inside_friction_pyramid(const WallForce& w, double mu);
 
 // {"fell", "fall_reason", "fall_time_s", "duration_s", "max_pelvis_pitch_rad",
