@@ -125,6 +125,7 @@ foreach(suite protocol fwtools vcan trial)
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_faults.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_sweep.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_polar_sweep.py
+                     --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_omni.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_leaning.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_export_mcap.py
                      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/trial/test_rerun.py
@@ -148,7 +149,8 @@ set_tests_properties(pytest_sweep PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 900)
 # Walls at any angle, pushes from any direction (issue 21): the polar sweep's tests.
 add_test(NAME pytest_omni
-         COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_polar_sweep.py)
+         COMMAND ${WB_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_polar_sweep.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/trial/test_omni.py)
 set_tests_properties(pytest_omni PROPERTIES
   ENVIRONMENT "WB_ROOT=${WB_ROOT};WB_HOST_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 1500)
 # The fault-injection trials (three of them in the QEMU guest): their own entry, beside the
