@@ -5,8 +5,11 @@
 
 namespace wb::planner {
 
-AlphaResult alpha_scaling(const Mat2& k_c, const Mat2& k_cd, const Vec2& dp,
-                          const AlphaParams& params) {
+namespace {
+
+// One definition for the 2-D and the 3-D arm: the formula does not depend on the dimension.
+template <class Mat, class Vec>
+AlphaResult projection(const Mat& k_c, const Mat& k_cd, const Vec& dp, const AlphaParams& params) {
     AlphaResult r;
     if (!k_c.allFinite() || !k_cd.allFinite() || !dp.allFinite() ||
         !(params.alpha_min > 0 && params.alpha_min <= 1) || !(params.force_epsilon >= 0)) {
@@ -14,8 +17,8 @@ AlphaResult alpha_scaling(const Mat2& k_c, const Mat2& k_cd, const Vec2& dp,
         r.status = AlphaStatus::kInvalidInput;
         return r;
     }
-    const Vec2 f_star = k_c * dp;  // eq. 20: force of the obtained ellipse
-    const Vec2 f_d = k_cd * dp;    // eq. 20: force of the desired ellipse
+    const Vec f_star = k_c * dp;  // eq. 20: force of the obtained ellipse
+    const Vec f_d = k_cd * dp;    // eq. 20: force of the desired ellipse
     const double n2 = f_star.squaredNorm();
     if (!(std::sqrt(n2) > params.force_epsilon)) {
         r.status = AlphaStatus::kNoDisplacement;
@@ -33,6 +36,18 @@ AlphaResult alpha_scaling(const Mat2& k_c, const Mat2& k_cd, const Vec2& dp,
         r.status = AlphaStatus::kProjected;
     }
     return r;
+}
+
+}  // namespace
+
+AlphaResult alpha_scaling(const Mat2& k_c, const Mat2& k_cd, const Vec2& dp,
+                          const AlphaParams& params) {
+    return projection(k_c, k_cd, dp, params);
+}
+
+AlphaResult alpha_scaling3(const Mat3& k_c, const Mat3& k_cd, const Vec3& dp,
+                           const AlphaParams& params) {
+    return projection(k_c, k_cd, dp, params);
 }
 
 }  // namespace wb::planner

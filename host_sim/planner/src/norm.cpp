@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "norm_factors.hpp"
 #include "wb/planner/stiffness.hpp"
 
 namespace wb::planner {
@@ -27,34 +28,7 @@ bool norm_from_name(const std::string& name, NormKind* kind) {
 }
 
 CostNorm::CostNorm(const Mat2& k_cd, NormKind kind) : kind_(kind) {
-    const Mat2 k = 0.5 * (k_cd + k_cd.transpose());
-    const Mat2 identity = Mat2::Identity();
-    switch (kind) {
-        case NormKind::kWeightedFrobenius: {
-            // tr(A W A^T) with A = C K - I and W = s C_d equals s tr((C - C_d) K (C - C_d)),
-            // i.e. ||sqrt(s) K^1/2 (C - C_d)||_F^2: M1 = sqrt(s) K^1/2, M2 = I,
-            // B = sqrt(s) K^1/2 C_d = sqrt(s) K^-1/2.
-            const Mat2 c_d = k.inverse();
-            const double root_s = std::sqrt(2.0 / c_d.trace());
-            const Mat2 k_half = spd_sqrt(k);
-            m1_ = root_s * k_half;
-            m2_ = identity;
-            b_ = root_s * k_half.inverse();
-            break;
-        }
-        case NormKind::kFrobenius:
-            m1_ = identity;
-            m2_ = k;
-            b_ = identity;
-            break;
-        case NormKind::kCongruence: {
-            const Mat2 k_half = spd_sqrt(k);
-            m1_ = k_half;
-            m2_ = k_half;
-            b_ = identity;
-            break;
-        }
-    }
+    norm_factors(k_cd, kind, [](const Mat2& k) { return spd_sqrt(k); }, &m1_, &m2_, &b_);
     b_squared_ = b_.squaredNorm();
 }
 

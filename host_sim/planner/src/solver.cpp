@@ -42,6 +42,21 @@ const char* status_name(Status s) {
     return "unknown";
 }
 
+std::string validate_joint(double k_qf, double k_qi_max, double k_qi_min, double q_min,
+                           double q_max) {
+    auto finite = [](double v) { return std::isfinite(v); };
+    if (!finite(k_qf) || k_qf <= 0) return "kqf: passive stiffness must be > 0";
+    if (!finite(k_qi_max) || k_qi_max <= 0) return "kqimax: must be > 0";
+    if (!finite(k_qi_min) || k_qi_min <= 0) {
+        return "kqimin: must be > 0 (k_qi = 0 makes the compliance infinite)";
+    }
+    if (k_qi_min > k_qi_max) return "kqimin: must be <= kqimax";
+    if (!finite(q_min) || !finite(q_max) || q_min > q_max) {
+        return "qlim: joint limits must be finite with lower <= upper";
+    }
+    return "";
+}
+
 std::string validate_problem(const Problem& p) {
     auto finite = [](double v) { return std::isfinite(v); };
     if (!finite(p.rho) || p.rho <= 0) return "rho: must be a finite distance > 0 m (wall in front)";
@@ -52,15 +67,9 @@ std::string validate_problem(const Problem& p) {
         return "kcd: K_Cd must be finite, symmetric and positive definite";
     }
     for (int j = 0; j < 2; ++j) {
-        if (!finite(p.k_qf[j]) || p.k_qf[j] <= 0) return "kqf: passive stiffness must be > 0";
-        if (!finite(p.k_qi_max[j]) || p.k_qi_max[j] <= 0) return "kqimax: must be > 0";
-        if (!finite(p.k_qi_min[j]) || p.k_qi_min[j] <= 0) {
-            return "kqimin: must be > 0 (k_qi = 0 makes the compliance infinite)";
-        }
-        if (p.k_qi_min[j] > p.k_qi_max[j]) return "kqimin: must be <= kqimax";
-        if (!finite(p.arm.q_min[j]) || !finite(p.arm.q_max[j]) || p.arm.q_min[j] > p.arm.q_max[j]) {
-            return "qlim: joint limits must be finite with lower <= upper";
-        }
+        const std::string bad = validate_joint(p.k_qf[j], p.k_qi_max[j], p.k_qi_min[j],
+                                               p.arm.q_min[j], p.arm.q_max[j]);
+        if (!bad.empty()) return bad;
     }
     if (p.arm.q_max[0] - p.arm.q_min[0] >= 2 * 3.14159265358979323846) {
         return "qlim: shoulder range must be narrower than a full turn";

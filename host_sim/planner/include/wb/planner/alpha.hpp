@@ -7,7 +7,7 @@
 // bounded to [alpha_min, 1] as in the paper. A pure function, no state.
 #pragma once
 
-#include "wb/planner/arm2r.hpp"
+#include "wb/planner/arm3.hpp"
 
 namespace wb::planner {
 
@@ -35,5 +35,8 @@ struct AlphaResult {
 // k_c: the obtained Cartesian stiffness of the optimisation (Result::k_c); k_cd: desired.
 AlphaResult alpha_scaling(const Mat2& k_c, const Mat2& k_cd, const Vec2& dp,
                           const AlphaParams& params = {});
+// The same projection for the three-joint arm (problem3.hpp: Result3::k_c, a 3-D dp).
+AlphaResult alpha_scaling3(const Mat3& k_c, const Mat3& k_cd, const Vec3& dp,
+                           const AlphaParams& params = {});
 
 }  // namespace wb::planner
