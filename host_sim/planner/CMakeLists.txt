@@ -31,6 +31,7 @@ add_library(wb_planner STATIC
   src/polish3.cpp
   src/posture3.cpp
   src/posture_cost.cpp
+  src/problem3_io.cpp
   src/problem_io.cpp
   src/pso.cpp
   src/random_problem3.cpp

@@ -228,8 +228,7 @@ bool request_from_fields(const Json& fields, Request* out, std::string* error) {
     return build(fields, out, error);
 }
 
-bool request_from_line(const std::string& line, Request* out, std::string* error) {
-    *out = Request{};
+bool fields_from_line(const std::string& line, Json* fields, std::string* error) {
     if (line.find_first_not_of(" \t\r\n") == std::string::npos) {
         *error = "JSON: blank line; expected one JSON object per line";
         return false;
@@ -246,9 +245,8 @@ bool request_from_line(const std::string& line, Request* out, std::string* error
         }
         return true;
     };
-    Json fields;
     try {
-        fields = Json::parse(line, check);
+        *fields = Json::parse(line, check);
     } catch (const Json::exception& e) {
         *error = json_error(e);
         return false;
@@ -257,7 +255,23 @@ bool request_from_line(const std::string& line, Request* out, std::string* error
         *error = duplicate + ": duplicate field";
         return false;
     }
-    return request_from_fields(fields, out, error);
+    return true;
+}
+
+bool field_numbers(const Json& fields, const std::string& name, std::size_t n_min,
+                   std::size_t n_max, std::vector<double>* out, std::string* error) {
+    return numbers(fields, name, n_min, n_max, out, error);
+}
+
+bool field_string(const Json& fields, const std::string& name, std::string* out,
+                  std::string* error) {
+    return string_field(fields, name, out, error);
+}
+
+bool request_from_line(const std::string& line, Request* out, std::string* error) {
+    *out = Request{};
+    Json fields;
+    return fields_from_line(line, &fields, error) && request_from_fields(fields, out, error);
 }
 
 std::string non_finite_result(const Result& r) {

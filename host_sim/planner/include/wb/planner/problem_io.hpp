@@ -51,6 +51,17 @@ const std::vector<FieldSpec>& request_fields();
 // Builds and validates the request from the fields of one problem; false with *error naming the
 // field on any problem.
 bool request_from_fields(const Json& fields, Request* out, std::string* error);
+// One --batch line as its JSON object (strict RFC 8259, a repeated field named): the error of a
+// line that is not one JSON object starts with "JSON: ". Shared by the 2-D and the 3-D fields.
+bool fields_from_line(const std::string& line, Json* fields, std::string* error);
+// The field readers of both field sets: the numbers of a field (a number is a list of one,
+// n_min..n_max of them), a string field (*out unchanged when absent). False with *error naming
+// the field.
+bool field_numbers(const Json& fields, const std::string& name, std::size_t n_min,
+                   std::size_t n_max, std::vector<double>* out, std::string* error);
+bool field_string(const Json& fields, const std::string& name, std::string* out,
+                  std::string* error);
+
 // One line of the --batch / benchmark input: the JSON object, then its fields. The error of a
 // line that is not one JSON object starts with "JSON: ".
 bool request_from_line(const std::string& line, Request* out, std::string* error);
