@@ -74,9 +74,10 @@ bench: setup
 	@$(MAKE) --no-print-directory firmware
 	@$(CMAKE_HOST) -B $(BUILD)/bench -DCMAKE_BUILD_TYPE=Release -DWB_SANITIZE=OFF > /dev/null
 	@cmake --build $(BUILD)/bench -j $(JOBS) --target bench_step_host_fixed bench_step_host_float \
-	    planner-bench planner-solve sim-bench wb-sim armjoint-board
+	    planner-bench planner-bench3 planner-solve sim-bench wb-sim armjoint-board
 	$(PY) tools/bench_core.py --fw-build $(BUILD)/firmware --host-build $(BUILD)/bench
 	$(PY) tools/bench_planner.py --build $(BUILD)/bench
+	-$(PY) tools/bench_planner3.py --build $(BUILD)/bench
 	$(BUILD)/bench/bin/sim-bench
 	$(PY) tools/bench_sim_modes.py --bin $(BUILD)/bench/bin --duration 5 --repeat 1
 

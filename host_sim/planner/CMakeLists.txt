@@ -2,6 +2,7 @@
 #   wb_planner      the library (C++17, Eigen, NLopt)
 #   planner-solve   CLI, one problem or --batch JSON lines -> JSON (nlohmann-json, CLI11)
 #   planner-bench   in-process timing of the methods over a JSONL file (tools/bench_planner.py)
+#   planner-bench3  eq. 19 in 3-D: random problems, default vs reference (tools/bench_planner3.py)
 # Tests (ctest): planner_unit, planner_solve, planner_trigger, planner_contact_alpha,
 # planner_arm_planner, planner_3d (C++), pytest_planner (CLI, plot, tools).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -47,7 +48,7 @@ target_include_directories(wb_planner SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
 target_link_libraries(wb_planner PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE ${NLOPT_LIBRARY})
 
-foreach(tool planner-solve planner-bench)
+foreach(tool planner-solve planner-bench planner-bench3)
   string(REPLACE "-" "_" src ${tool})
   add_executable(${tool} cli/${src}.cpp)
   # wb_cli (host_sim/trial: the options conventions of every host program) is defined later in

@@ -10,7 +10,7 @@ import pytest
 
 BIN = os.environ.get("PLANNER_BIN", os.path.join(os.path.dirname(os.path.dirname(
     os.path.dirname(os.path.abspath(__file__)))), "build", "host", "bin"))
-PROGRAMS = ["planner-solve", "planner-bench", "wb-sim", "wb-planner", "sim-bench", "hil_master"]
+PROGRAMS = ["planner-solve", "planner-bench", "planner-bench3", "wb-sim", "wb-planner", "sim-bench", "hil_master"]
 
 
 def run(prog, args, **kw):

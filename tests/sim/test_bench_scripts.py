@@ -22,8 +22,8 @@ ROOT = Path(os.environ.get("WB_ROOT", Path(__file__).resolve().parents[2]))
 FW_BUILD = Path(os.environ.get("WB_FW_BUILD", ROOT / "build" / "firmware"))
 BENCH = Path(os.environ.get("BENCH_BUILD", ROOT / "build" / "bench-smoke"))
 PY = sys.executable
-TARGETS = ["bench_step_host_fixed", "bench_step_host_float", "planner-bench", "planner-solve",
-           "sim-bench", "wb-sim", "armjoint-board"]
+TARGETS = ["bench_step_host_fixed", "bench_step_host_float", "planner-bench", "planner-bench3",
+           "planner-solve", "sim-bench", "wb-sim", "armjoint-board"]
 
 
 def finite_numbers(obj, where="") -> list[str]:
@@ -72,6 +72,17 @@ def test_bench_planner(bench_build, tmp_path):
     assert r.returncode in (0, 1), r.stdout[-2000:] + r.stderr[-2000:]
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert not finite_numbers(summary), finite_numbers(summary)
+
+
+def test_bench_planner3(bench_build, tmp_path):
+    r = run([PY, ROOT / "tools" / "bench_planner3.py", "--build", bench_build, "--n", "3",
+             "--out", tmp_path], timeout=600)
+    assert r.returncode in (0, 1), r.stdout[-2000:] + r.stderr[-2000:]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["problems"] == 3 and summary["compared"] >= 1, summary
+    assert not finite_numbers(summary), finite_numbers(summary)
+    rows = [json.loads(l) for l in (tmp_path / "bench3.jsonl").read_text().splitlines()]
+    assert len(rows) == 3 and not finite_numbers(rows), rows
 
 
 def test_sim_bench(bench_build):
