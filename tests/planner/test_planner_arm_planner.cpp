@@ -195,10 +195,14 @@ int main() {
                 }
             }
         }
-        // a wall at the side has no line in the arm's plane
+        // a wall at the side has no line x = mu' z + rho' in the arm's plane (none when vertical,
+        // a horizontal one when inclined), nor one behind the robot: not planned for
         WallMotion kept;
         kept.rho = 7;
         CHECK(!sagittal_wall_line({0.25, 0.0, M_PI / 2}, 0.0825, &kept));
+        CHECK(!sagittal_wall_line({0.25, 0.5, M_PI / 2}, 0.0825, &kept));
+        CHECK(!sagittal_wall_line({0.25, 0.0, M_PI}, 0.0825, &kept));
+        CHECK(!sagittal_wall_line({0.25, 0.0, -2.0}, -0.0825, &kept));
         CHECK(kept.rho == 7);
     });
     check::run("turned_wall_each_hand_sphere_planned_onto_the_plane", [] {
@@ -250,6 +254,15 @@ int main() {
         CHECK(ev.size() == 3);
         CHECK(ev[1].detail.find("parallel") != std::string::npos);
         CHECK(pl.take_plans().empty());
+        // a wall behind the robot (yaw 180 deg): the same, never a plan with zero stiffness
+        ArmPlannerConfig back = cfg;
+        back.wall_yaw = M_PI;
+        ArmPlanner pb(back);
+        for (int k = 0; k < 10; ++k) o = pb.update(k * 0.005, 0.40, hanging);
+        CHECK(pb.triggered() && !pb.faces_wall(0) && !pb.faces_wall(1));
+        for (int arm = 0; arm < 2; ++arm)
+            for (int j = 0; j < 2; ++j) CHECK_NEAR(o.joint[arm][j].k_qi, cfg.rest_k_qi, 0.0);
+        CHECK(pb.take_plans().empty());
     });
     return check::summary("planner_arm_planner");
 }

@@ -316,8 +316,12 @@ def test_config_of_a_bare_wb_sim_is_understood():
                                          "distance = 0.4\nincline = 0.1\n")
     assert err is None
     assert cfg["wall"] == {"distance_m": 0.4, "incline_mu": 0.1, "friction": 0.8,
-                          "present": False, "belief_offset_m": 0.0}
+                          "present": False, "belief_offset_m": 0.0, "yaw_deg": 0.0}
     assert "trigger.x_star_m" in dflt and "wall.distance_m" not in dflt
+    # the description's yaw is in radians, the schema's in degrees
+    turned, _, dflt = series.parse_config("[wall]\ndistance = 0.3\nyaw = 0.5235987755982988\n")
+    assert turned["wall"]["yaw_deg"] == pytest.approx(30.0, abs=1e-12)
+    assert "wall.yaw_deg" not in dflt
     assert series.parse_config("not = toml = at all")[0] is None
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from trial_helpers import ROOT, needs_build, trial_and_analysis
+from trial_helpers import ROOT, close, needs_build, trial_and_analysis
 
 sys.path.insert(0, str(ROOT))
 pytestmark = needs_build
@@ -48,6 +48,10 @@ def run(tmp: Path, cfg: Path):
 
 
 def admissible(s: dict, m: dict) -> None:
+    # the summary's C++ record and the log's analysis agree on a turned wall too (the pyramid
+    # axes at the wall's yaw, the arm links on the wall)
+    close(s["physics"], m["physics"], "physics")
+    close(s["peak_hand_wall_force_N"], m["peak_hand_wall_force_N"], "peak_hand_wall_force_N")
     for ph in (s["physics"], m["physics"]):
         assert ph["friction_violations"] == 0          # hand forces in the turned wall's pyramid
         assert ph["friction_violation_points_sim"] == 0

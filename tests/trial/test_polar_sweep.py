@@ -71,8 +71,11 @@ def test_yaw_zero_square_push_is_the_sweeps_trial(tmp_path):
     by = {(float(x["off_normal_deg"]), float(x["impulse_Ns"]), x["arms"] == "1"): x for x in rows}
     assert by[(0.0, 14.0, True)]["fell"] == "0" and by[(0.0, 14.0, False)]["fell"] == "1"
     assert by[(0.0, 14.0, True)]["trigger_time_s"] != ""
+    # 14 N s fires eq. 1 square to the wall; along it (90 deg) the robot falls sideways (pelvis
+    # roll) and eq. 1, looking along the wall's normal, does not fire, nor does a hand touch
     for arms in (True, False):
-        assert by[(90.0, 2.0, arms)]["trigger_time_s"] == ""
+        assert by[(0.0, 14.0, arms)]["trigger_time_s"] != ""
+        assert by[(90.0, 14.0, arms)]["trigger_time_s"] == ""
         assert by[(90.0, 14.0, arms)]["contact_right_s"] == ""
     s = json.loads((out / "polar.json").read_text())
     case = next(c for c in s["cases"] if c["off_normal_deg"] == 0.0)

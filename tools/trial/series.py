@@ -178,7 +178,10 @@ class Trial:
 # Keys of the simulation's own config description (wb::sim::describe, what wb-sim publishes when
 # it is run without the runner's --config-text) that mean a trial-schema key.
 SIM_ALIASES = {("wall", "present"): "enabled", ("wall", "distance_m"): "distance",
-               ("wall", "incline_mu"): "incline", ("wall", "friction"): "friction"}
+               ("wall", "incline_mu"): "incline", ("wall", "friction"): "friction",
+               ("wall", "yaw_deg"): "yaw"}
+# the description's value -> the schema's (the simulation describes the yaw in radians)
+SIM_UNITS = {("wall", "yaw_deg"): math.degrees}
 
 
 SIM_MARKER = "\n# simulation (wb::sim::describe)\n"
@@ -225,7 +228,7 @@ def parse_config(text: str) -> tuple[dict | None, str | None, list[str]]:
             if k in tab:
                 out[name][k] = tab[k]
             elif alias and alias in tab:
-                out[name][k] = tab[alias]
+                out[name][k] = SIM_UNITS.get((name, k), lambda v: v)(tab[alias])
             else:
                 out[name][k] = f.default
                 defaulted.append(f"{name}.{k}")

@@ -123,8 +123,9 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
       // no line to plan for: the arm stays at rest (update), its contact never starts
       char buf[200];
       std::snprintf(buf, sizeof buf,
-                    "%s arm: the wall (yaw %.1f deg) is parallel to the arm's sagittal plane, "
-                    "which the planar arm cannot leave: it stays at rest",
+                    "%s arm: the wall (yaw %.1f deg) does not face the arm's forward direction "
+                    "(parallel to its sagittal plane or behind it), which the planar arm cannot "
+                    "reach: it stays at rest",
                     arm == 0 ? "right" : "left", cfg_.wall_yaw * 180 / M_PI);
       events_.push_back({t, "optimization", buf, arm});
       contact_.emplace_back(coman_arm(), Mat2::Identity(), cfg_.k_cd, 1e3, 0.0, ap, cp);
@@ -144,6 +145,7 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
     const Problem p = problem_for(planned_wall_[arm], in.arm_angles[arm]);
     ContactParams arm_cp = cp;
     arm_cp.hand_radius = cp.hand_radius / standing_[arm].normal_in_plane;  // in the arm's plane
+    arm_cp.normal_in_plane = standing_[arm].normal_in_plane;
     contact_.emplace_back(p.arm, result_[arm].k_c, cfg_.k_cd, standing_[arm].rho,
                           standing_[arm].mu, ap, arm_cp);
     contact_.back().set_target(result_[arm].hand, result_[arm].q_urdf);

@@ -117,9 +117,11 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
   const double mu = m.wall ? m.wall->mu : mu_;
   const double d = (m.wall ? wall_distance(hand_, m.wall->rho, mu) : wall_distance(hand_)) +
                    cp_.hand_radius;
-  // the wall's normal force on the hand: along the line's normal toward the robot, -(1, -mu)
-  fn_ = m.force_valid ? -(m.force.x() - mu * m.force.y()) / std::sqrt(1 + mu * mu)
-                      : std::numeric_limits<double>::quiet_NaN();
+  // the wall's normal force on the hand: along the line's normal toward the robot, -(1, -mu),
+  // over |n_2| for a turned wall (ContactParams::normal_in_plane)
+  fn_ = m.force_valid
+            ? -(m.force.x() - mu * m.force.y()) / std::sqrt(1 + mu * mu) / cp_.normal_in_plane
+            : std::numeric_limits<double>::quiet_NaN();
   const double dt_target = have_target_ ? (hand_ - target_).norm() : 0;  // distance to target
   gap_ = d - offset_;
   const bool force = m.force_valid && m.force_settled;  // the force decides

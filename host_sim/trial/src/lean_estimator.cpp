@@ -173,10 +173,10 @@ const LeanEstimate& LeanEstimator::update(const wallbrace::robot_state_t& s) {
         // Points s + X xs + Z zs of the arm's plane on the wall: X (n.xs) + Z (n.zs) = d - n.s.
         const double nx = wall_n_.dot(xs), nz = wall_n_.dot(zs);
         planner::WallMotion& w = e.wall[a];
-        w.normal_in_plane = std::hypot(nx, nz);
         // a wall parallel to the arm's plane has no line in it (sagittal_wall.hpp): the last
         // one stays, and the planner does not plan that arm for it
         if (!(std::fabs(nx) > 1e-9)) continue;
+        w.normal_in_plane = std::hypot(nx, nz);
         // in the arm's plane, through its shoulder roll joint (the frame's origin: the pitch
         // axis, which passes through it): the hand's plane when the roll is at 0
         const Eigen::Vector3d plane_point =

@@ -16,6 +16,7 @@
 #include <wallbrace/planner_status_t.hpp>
 #include <wallbrace/robot_state_t.hpp>
 
+#include "wb/trial/wall_spec.hpp"
 #include "wb/trial/cli.hpp"
 #include "wb/trial/lcm_subscribe.hpp"
 #include "wb/trial/lossy_bus.hpp"
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
     wb::trial::FrameLoss frame_loss;
     wb::trial::add_frame_loss_options(app, &frame_loss);
     wb::trial::parse_or_exit(app, argc, argv);
-    cfg.arm.wall_yaw = wall_yaw_deg * M_PI / 180;
+    cfg.arm.wall_yaw = wb::trial::yaw_from_degrees(wall_yaw_deg);  // as wb-sim's, bit for bit
     try {  // the same checks for a run and for --check
         wb::trial::check_planner_config(cfg);
     } catch (const std::invalid_argument& e) {

@@ -88,6 +88,12 @@ struct ContactParams {
     double stop_tol = 0.03;     // m (a): above the arm's gravity sag at k_q 60 Nm/rad (~1.5 cm)
     double approach_min = 0.1;  // m/s (a): the hand was really moving toward its target
     double hand_radius = 0.03;  // m (b): the hand sphere around the wrist frame
+    // |n_2| of the wall in the arm's plane (sagittal_wall.hpp; 1 for a wall square to it): the
+    // wall's normal force f_n shows in the plane as f_n |n_2| along the line's normal, so the
+    // force rules divide by it (friction along a turned wall leaks into that direction too, up
+    // to mu_f f_n sin(yaw) cos(yaw) / sqrt(cos^2 yaw + mu^2), mu_f the friction coefficient and
+    // mu the incline: not separable with the planar arm's two spring torques)
+    double normal_in_plane = 1.0;
     double touch_tol = 0.001;   // m (b): the hand at the wall (odometry error in simulation <= 0.3 mm)
     // (b) with an estimate: how far from it the wall may be, the robot knowing it "with an
     // accuracy of a few centimeters" (the paper, Sec. I) [m]

@@ -23,8 +23,10 @@ struct WallPlaneSpec {
 };
 
 // The line of `w` in the sagittal plane of the shoulder at lateral offset shoulder_y from O [m].
-// False when the wall is parallel to that plane (cos yaw = 0: a wall at the robot's side), which
-// the planar arm cannot touch at all; *line is then left unchanged.
+// False when the wall does not face the arm's forward direction (cos yaw <= 0: a wall at the
+// robot's side, whose line in that plane is not x = mu' z + rho' (horizontal when inclined, none
+// when vertical), or behind it), which the planar arm reaching forward does not plan for; *line
+// is then left unchanged.
 bool sagittal_wall_line(const WallPlaneSpec& w, double shoulder_y, WallMotion* line);
 
 }  // namespace wb::planner
