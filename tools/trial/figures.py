@@ -31,6 +31,7 @@ from matplotlib import animation  # noqa: E402
 
 from .alpha_map import alpha_field  # noqa: E402
 from .ellipses import draw_stiffness  # noqa: E402
+from .metrics import force_spans  # noqa: E402
 from .series import Trial  # noqa: E402
 
 ARM_NAMES = {0: "right", 1: "left"}
@@ -249,15 +250,23 @@ def alpha_map(tr: Trial, out: Path) -> str | None:
     return None
 
 
-def _segments(tr: Trial, i: int) -> list[tuple[np.ndarray, str]]:
-    """(x-z polyline, chain name) of state i."""
+def _segments(tr: Trial, i: int,
+              plane: tuple[int, int] = (0, 2)) -> list[tuple[np.ndarray, str]]:
+    """(polyline in the world plane of the two axes `plane`, x-z by default; chain name) of
+    state i."""
     idx = {n: k for k, n in enumerate(tr.point_names)}
     out = []
     for name, chain in CHAINS.items():
         ks = [idx[n] for n in chain if n in idx]
         if len(ks) >= 2:
-            out.append((tr.points[i, ks][:, [0, 2]], name))
+            out.append((tr.points[i, ks][:, list(plane)], name))
     return out
+
+
+def _frame_label(tr: Trial, k: int, i: int) -> str:
+    """A filmstrip panel's text: its number, time, what happened last, what is on the wall."""
+    return "\n".join([f"{k + 1}: t = {tr.t[i]:.3f} s"] +
+                     [x for x in (_phase(tr, tr.t[i]), _on_wall(tr, i)) if x])
 
 
 def _scene_limits(tr: Trial) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -336,9 +345,8 @@ def key_frame_indices(tr: Trial, n: int) -> list[int]:
         for a, b in spans:
             want += [a + 0.02, 0.5 * (a + b)]
     # an arm link (not a hand) meeting a wall: a side wall the planar arms cannot reach
-    arm_on = np.linalg.norm(tr.arm_wall_force, axis=1) > 0
-    for k in np.flatnonzero(np.diff(np.concatenate([[0], arm_on.astype(int)])) == 1)[:2]:
-        want.append(float(tr.t[k]) + 0.01)
+    for a, _ in force_spans(tr.t, np.linalg.norm(tr.arm_wall_force, axis=1) > 0)[:2]:
+        want.append(a + 0.01)
     if tr.fallen.any():
         want.append(float(tr.t[np.argmax(tr.fallen)]))
     want = sorted(w for w in want if t0 <= w <= t1)
@@ -385,9 +393,7 @@ def filmstrip(tr: Trial, out: Path, n: int = 12) -> str | None:
             ax.axis("off")
             continue
         i = idx[k]
-        lines = [f"{k + 1}: t = {tr.t[i]:.3f} s"] + [x for x in (_phase(tr, tr.t[i]),
-                                                                 _on_wall(tr, i)) if x]
-        _draw_scene(ax, tr, i, xlim, zlim, "\n".join(lines))
+        _draw_scene(ax, tr, i, xlim, zlim, _frame_label(tr, k, i))
         ax.tick_params(labelsize=6)
     fig.suptitle("stick figure, x-z plane (x toward the wall) [m]", fontsize=9)
     _save(fig, out)
@@ -448,14 +454,11 @@ def filmstrip_top(tr: Trial, out: Path, n: int = 12) -> str | None:
         i = idx[k]
         for seg, _ in walls:
             ax.plot(seg[:, 0], seg[:, 1], color="0.45", lw=4, solid_capstyle="butt")
-        for name, chain in CHAINS.items():
-            ks = [names[c] for c in chain if c in names]
-            if len(ks) >= 2:
-                color, lw = CHAIN_STYLE[name]
-                ax.plot(pts[i, ks, 0], pts[i, ks, 1], "-o", color=color, lw=lw, ms=2.5)
-        lines = [f"{k + 1}: t = {tr.t[i]:.3f} s"] + [x for x in (_phase(tr, tr.t[i]),
-                                                                 _on_wall(tr, i)) if x]
-        ax.text(0.03, 0.96, "\n".join(lines), transform=ax.transAxes, fontsize=8, va="top")
+        for xy, name in _segments(tr, i, (0, 1)):
+            color, lw = CHAIN_STYLE[name]
+            ax.plot(xy[:, 0], xy[:, 1], "-o", color=color, lw=lw, ms=2.5)
+        ax.text(0.03, 0.96, _frame_label(tr, k, i), transform=ax.transAxes, fontsize=8,
+                va="top")
         ax.set_xlim(*xlim)
         ax.set_ylim(*ylim)
         ax.set_aspect("equal")

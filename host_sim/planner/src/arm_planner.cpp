@@ -144,7 +144,6 @@ void ArmPlanner::start(double t, const PlannerInput& in) {
                          planned_wall_[arm], result_[arm]});
     const Problem p = problem_for(planned_wall_[arm], in.arm_angles[arm]);
     ContactParams arm_cp = cp;
-    arm_cp.hand_radius = cp.hand_radius / standing_[arm].normal_in_plane;  // in the arm's plane
     arm_cp.normal_in_plane = standing_[arm].normal_in_plane;
     contact_.emplace_back(p.arm, result_[arm].k_c, cfg_.k_cd, standing_[arm].rho,
                           standing_[arm].mu, ap, arm_cp);

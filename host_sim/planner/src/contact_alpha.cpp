@@ -115,8 +115,9 @@ double ContactAlpha::update(double t, const ArmMeasurement& m) {
   hand_ = forward_kinematics(arm_, paper_from_urdf(m.urdf_angles)).hand;
   // the hand sphere's distance to the wall line as estimated (0 touching, positive beyond it)
   const double mu = m.wall ? m.wall->mu : mu_;
+  // (the sphere's radius along the line: r / |n_2| for a turned wall, sagittal_wall.hpp)
   const double d = (m.wall ? wall_distance(hand_, m.wall->rho, mu) : wall_distance(hand_)) +
-                   cp_.hand_radius;
+                   cp_.hand_radius / cp_.normal_in_plane;
   // the wall's normal force on the hand: along the line's normal toward the robot, -(1, -mu),
   // over |n_2| for a turned wall (ContactParams::normal_in_plane)
   fn_ = m.force_valid

@@ -89,8 +89,8 @@ struct ContactParams {
     double approach_min = 0.1;  // m/s (a): the hand was really moving toward its target
     double hand_radius = 0.03;  // m (b): the hand sphere around the wrist frame
     // |n_2| of the wall in the arm's plane (sagittal_wall.hpp; 1 for a wall square to it): the
-    // wall's normal force f_n shows in the plane as f_n |n_2| along the line's normal, so the
-    // force rules divide by it (friction along a turned wall leaks into that direction too, up
+    // sphere touches the plane r / |n_2| off the line, and the wall's normal force f_n shows in
+    // the plane as f_n |n_2| along the line's normal, so the force rules divide by it (friction along a turned wall leaks into that direction too, up
     // to mu_f f_n sin(yaw) cos(yaw) / sqrt(cos^2 yaw + mu^2), mu_f the friction coefficient and
     // mu the incline: not separable with the planar arm's two spring torques)
     double normal_in_plane = 1.0;
